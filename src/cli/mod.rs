@@ -1,0 +1,3 @@
+//! The command line's verbs, one module each. `anyhow` lives here and in main.rs only.
+
+pub mod point;

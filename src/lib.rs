@@ -1,0 +1,13 @@
+//! tcvt: a GPU-accelerated design-space explorer for hybrid powertrains built around a
+//! half-toroidal CVT (Raizer, Dedini et al., *Performance of hybrid vehicles equipped with
+//! toroidal CVT*; corrections in MODEL.md).
+//!
+//! SI units everywhere inside: m, N, Pa, Pa·s, rad, rad/s, N·m, W, J, s.
+
+pub mod batch;
+pub mod design;
+pub mod output;
+pub mod physics;
+
+pub use design::Design;
+pub use physics::{CavityResult, OperatingPoint, Status};

@@ -1,0 +1,33 @@
+//! The `tcvt` command line. SI units everywhere unless a flag names its unit
+//! (`--theta-deg`, `--speed-kmh`).
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "tcvt",
+    version,
+    about = "GPU-accelerated design-space explorer for hybrid powertrains with a half-toroidal CVT",
+    long_about = "GPU-accelerated design-space explorer for hybrid powertrains with a half-toroidal CVT.\n\
+                  All quantities are SI (m, N, Pa, Pa·s, rad, rad/s, N·m, W, J, s) unless the flag \
+                  or column names its unit (_deg, _rpm, _kmh)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve one cavity operating point (CPU reference, f64).
+    Point(cli::point::PointArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Point(a) => cli::point::run(a),
+    }
+}

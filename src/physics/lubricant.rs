@@ -1,0 +1,80 @@
+//! Traction fluid: limiting shear stress (Eq. 18), Roelands viscosity (Eq. 19, corrected),
+//! Hamrock-Dowson central film thickness (Eq. 20, with Hamrock's k ≥ 1) and the EHD shear
+//! rheology of Eq. 17's integrand.
+
+use crate::design::Lubricant;
+
+/// Eq. 18: τ_L = τ_L0 + ζ p [Pa].
+pub fn limiting_shear_stress(l: &Lubricant, p: f64) -> f64 {
+    l.tau_l0 + l.zeta * p
+}
+
+/// ln η of the Roelands law (Eq. 19 as corrected in MODEL.md):
+/// η = η∞ (η0/η∞)^((1 + p/cp)^z1), evaluated in log form since η reaches 1e9-1e14 Pa·s.
+pub fn ln_viscosity(l: &Lubricant, p: f64) -> f64 {
+    l.eta_inf.ln() + (1.0 + p / l.cp).powf(l.z1) * (l.eta0 / l.eta_inf).ln()
+}
+
+/// Roelands viscosity η(p) [Pa·s] (may be astronomically large; prefer [`ln_viscosity`]).
+pub fn viscosity(l: &Lubricant, p: f64) -> f64 {
+    ln_viscosity(l, p).exp()
+}
+
+/// Roelands pressure-viscosity coefficient α = (z1/cp)·ln(η0/η∞) [1/Pa] (Eq. 20).
+pub fn pressure_viscosity_coefficient(l: &Lubricant) -> f64 {
+    l.z1 / l.cp * (l.eta0 / l.eta_inf).ln()
+}
+
+/// Eq. 20: Hamrock-Dowson central film thickness H_c [m] for hard EHL.
+/// `vf` = mean of the two surface speeds [m/s], `rx` rolling-direction equivalent radius [m],
+/// `q` normal load [N], `e_prime` Eq. 21's modulus [Pa], `k` = D_y/D_x ≥ 1.
+pub fn film_thickness(l: &Lubricant, vf: f64, rx: f64, q: f64, e_prime: f64, k: f64) -> f64 {
+    let u = vf.abs() * l.eta0 / (e_prime * rx);
+    let g = e_prime * pressure_viscosity_coefficient(l);
+    let w = q / (e_prime * rx * rx);
+    2.69 * rx * u.powf(0.67) * g.powf(0.53) * w.powf(-0.067) * (1.0 - 0.61 * (-0.73 * k).exp())
+}
+
+/// The shear stress magnitude of Eq. 17's integrand, τ = τ_L (1 − exp(−η|V|/(τ_L H)))
+/// [Pa], for a point with pressure `p`, |V_rel| = `v` and film `h`. Evaluated in log form
+/// so an η of 1e14 Pa·s neither overflows nor loses the Newtonian limit τ → η|V|/H.
+pub fn shear_stress(l: &Lubricant, p: f64, v: f64, h: f64) -> f64 {
+    let tau_l = limiting_shear_stress(l, p);
+    if v <= 0.0 || tau_l <= 0.0 {
+        return 0.0;
+    }
+    let ln_x = ln_viscosity(l, p) + v.ln() - (tau_l * h).ln();
+    if ln_x > 4.0 {
+        // exp(−x) < 1e-23: saturated.
+        tau_l
+    } else {
+        -tau_l * (-ln_x.exp()).exp_m1()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roelands_at_atmospheric_pressure_is_eta0() {
+        let l = Lubricant::table3();
+        assert!((viscosity(&l, 0.0) - l.eta0).abs() < 1e-15);
+        // Above 2 GPa η reaches 1e9 Pa·s and more.
+        assert!(viscosity(&l, 2.0e9) > 1e9);
+    }
+
+    #[test]
+    fn shear_stress_limits() {
+        let l = Lubricant::table3();
+        let h = 1e-7;
+        // Newtonian limit at small |V|: τ → η|V|/H.
+        let v = 1e-9;
+        let tau = shear_stress(&l, 0.0, v, h);
+        let newton = l.eta0 * v / h;
+        assert!((tau - newton).abs() < 1e-6 * newton, "{tau} vs {newton}");
+        // Saturated at high pressure.
+        let p = 2.0e9;
+        assert_eq!(shear_stress(&l, p, 0.1, h), limiting_shear_stress(&l, p));
+    }
+}

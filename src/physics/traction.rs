@@ -1,0 +1,369 @@
+//! The traction integral of Eq. 17 (with MODEL.md's corrected spin-moment row): the
+//! tangential forces F_S (rolling), F_SS (side) and the spin moment M_S that the driving
+//! surface exerts on the driven one through the EHD film, for Hertzian pressure
+//! p = p0 sqrt(1 − r²) over the contact ellipse (x = a r cos ψ, y = b r sin ψ).
+//!
+//! The shear direction jumps at the spin pole, where V_rel = 0:
+//! x_p = −V_side/ω_spin, y_p = V_slip/ω_spin. In the unit-disk coordinates
+//! (u, v) = (x/a, y/b) the pole is P = (x_p/a, y_p/b) and V_rel is a pure rotation about it:
+//! V_rel = ω_spin·(−b (v − v_p), a (u − u_p)). Three product rules, one per case, each
+//! smooth in its variables so Gauss-Legendre / trapezoid converge geometrically:
+//!
+//! - **inside** (|P| < 1): polar coordinates (ρ, φ) centred on the pole; the ray from P
+//!   in direction φ leaves the disk at ρ_max(φ). ρ = ρ_max (1 − t²) makes the pressure's
+//!   square-root edge smooth; periodic midpoint rule in φ, Gauss-Legendre in t.
+//! - **outside** (1 ≤ |P| < [`FAR_POLE`]): the same pole-centred polar coordinates over
+//!   the cone of rays that meet the disk, φ = φ0 + Δ sin χ, ρ = mid − half·cos ϑ;
+//!   Gauss-Legendre in χ and ϑ.
+//! - **far** (|P| ≥ [`FAR_POLE`], or no spin): the ellipse's own polar coordinates with
+//!   r = sin ϑ; midpoint rule in ψ, Gauss-Legendre in ϑ.
+
+use super::lubricant::shear_stress;
+use crate::design::Lubricant;
+use std::f64::consts::PI;
+
+/// Pole radius (in ellipse-normalised units) beyond which the far rule is used.
+pub const FAR_POLE: f64 = 3.0;
+
+/// State of one contact for the traction integral.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactState {
+    /// Semi-axis along rolling [m].
+    pub a: f64,
+    /// Semi-axis across rolling [m].
+    pub b: f64,
+    /// Maximum Hertz pressure [Pa].
+    pub p0: f64,
+    /// Film thickness H (uniform, the central value of Eq. 20) [m].
+    pub film: f64,
+    /// V_slip [m/s].
+    pub v_slip: f64,
+    /// V_side-slip [m/s].
+    pub v_side: f64,
+    /// ω_spin [rad/s].
+    pub omega_spin: f64,
+}
+
+/// Forces and spin moment on the driven body, in the contact frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Traction {
+    /// F_S along rolling [N].
+    pub fx: f64,
+    /// F_SS across rolling [N].
+    pub fy: f64,
+    /// M_S about the contact normal, taken at the ellipse centre [N·m].
+    pub mz: f64,
+}
+
+impl Traction {
+    /// Power dissipated in the film: F_S V_slip + F_SS V_side + M_S ω_spin [W]
+    /// (exact for Eq. 14's linear velocity field). Returned as (slip, side, spin).
+    pub fn dissipation(&self, s: &ContactState) -> (f64, f64, f64) {
+        (self.fx * s.v_slip, self.fy * s.v_side, self.mz * s.omega_spin)
+    }
+}
+
+/// Which product rule a state falls in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RuleKind {
+    Inside,
+    Outside,
+    Far,
+    /// No relative motion at all: zero traction.
+    Rest,
+}
+
+/// Gauss-Legendre nodes and weights on [0, 1].
+pub fn gauss_legendre_01(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        // Newton on P_n from Chebyshev's guess.
+        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 0.0;
+        for _ in 0..100 {
+            let mut p1 = 1.0;
+            let mut p2 = 0.0;
+            for j in 0..n {
+                let p3 = p2;
+                p2 = p1;
+                p1 = ((2 * j + 1) as f64 * z * p2 - j as f64 * p3) / (j + 1) as f64;
+            }
+            dp = n as f64 * (z * p1 - p2) / (z * z - 1.0);
+            let z1 = z;
+            z = z1 - p1 / dp;
+            if (z - z1).abs() < 1e-16 {
+                break;
+            }
+        }
+        x[i] = 0.5 * (1.0 - z);
+        w[i] = 1.0 / ((1.0 - z * z) * dp * dp);
+    }
+    (x, w)
+}
+
+/// A quadrature rule: `n_angle` × `n_radial` nodes in each of the three cases.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rule {
+    pub n_angle: usize,
+    pub n_radial: usize,
+    /// Gauss-Legendre on [0, 1] with `n_radial` nodes.
+    pub radial_x: Vec<f64>,
+    pub radial_w: Vec<f64>,
+    /// Gauss-Legendre on [0, 1] with `n_angle` nodes (the outside rule's χ).
+    pub angle_x: Vec<f64>,
+    pub angle_w: Vec<f64>,
+}
+
+impl Rule {
+    pub fn new(n_angle: usize, n_radial: usize) -> Rule {
+        let (radial_x, radial_w) = gauss_legendre_01(n_radial);
+        let (angle_x, angle_w) = gauss_legendre_01(n_angle);
+        Rule {
+            n_angle,
+            n_radial,
+            radial_x,
+            radial_w,
+            angle_x,
+            angle_w,
+        }
+    }
+
+    /// Nodes per integral.
+    pub fn nodes(&self) -> usize {
+        self.n_angle * self.n_radial
+    }
+}
+
+/// The default rule (nodes chosen by the convergence test, see README).
+pub const DEFAULT_N_ANGLE: usize = 48;
+pub const DEFAULT_N_RADIAL: usize = 16;
+
+impl Default for Rule {
+    fn default() -> Self {
+        Rule::new(DEFAULT_N_ANGLE, DEFAULT_N_RADIAL)
+    }
+}
+
+/// The pole in unit-disk coordinates and the rule that applies.
+pub fn classify(s: &ContactState) -> (RuleKind, f64, f64) {
+    let su = s.v_side / s.a;
+    let sv = s.v_slip / s.b;
+    let w = s.omega_spin;
+    if w == 0.0 && su == 0.0 && sv == 0.0 {
+        return (RuleKind::Rest, 0.0, 0.0);
+    }
+    if su * su + sv * sv >= FAR_POLE * FAR_POLE * w * w {
+        return (RuleKind::Far, 0.0, 0.0);
+    }
+    let up = -su / w;
+    let vp = sv / w;
+    if up * up + vp * vp < 1.0 {
+        (RuleKind::Inside, up, vp)
+    } else {
+        (RuleKind::Outside, up, vp)
+    }
+}
+
+/// Normalised spin-pole radius |P| = sqrt((x_p/a)² + (y_p/b)²), capped at 1e6
+/// (no spin: the pole is at infinity).
+pub fn spin_pole_radius(s: &ContactState) -> f64 {
+    let su = s.v_side / s.a;
+    let sv = s.v_slip / s.b;
+    let num = (su * su + sv * sv).sqrt();
+    let w = s.omega_spin.abs();
+    if num >= 1e6 * w {
+        1e6
+    } else {
+        num / w
+    }
+}
+
+/// Eq. 17: F_S, F_SS and M_S for one contact.
+pub fn traction(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
+    let (kind, up, vp) = classify(s);
+    let t = match kind {
+        RuleKind::Rest => return Traction::default(),
+        RuleKind::Far => far_rule(lub, s, rule),
+        RuleKind::Inside => pole_rule_inside(lub, s, rule, up, vp),
+        RuleKind::Outside => pole_rule_outside(lub, s, rule, up, vp),
+    };
+    let ab = s.a * s.b;
+    Traction {
+        fx: ab * t.fx,
+        fy: ab * t.fy,
+        mz: ab * t.mz,
+    }
+}
+
+/// Accumulate one pole-centred ray: Σ w·τ·ρ and Σ w·τ·ρ² for the force and moment.
+#[inline]
+fn pole_ray_sums(
+    lub: &Lubricant,
+    s: &ContactState,
+    speed_per_rho: f64,
+    nodes: impl Iterator<Item = (f64, f64, f64)>,
+) -> (f64, f64) {
+    // nodes yield (ρ, dρ·w, sqrt(1 − r²))
+    let mut s0 = 0.0;
+    let mut s1 = 0.0;
+    for (rho, wd, root) in nodes {
+        let p = s.p0 * root;
+        let tau = shear_stress(lub, p, speed_per_rho * rho, s.film);
+        let f = wd * rho * tau;
+        s0 += f;
+        s1 += f * rho;
+    }
+    (s0, s1)
+}
+
+/// Add one ray's contribution in direction φ (weight `wphi`) to the unit-disk integrals.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn add_ray(
+    acc: &mut Traction,
+    s: &ContactState,
+    up: f64,
+    vp: f64,
+    cphi: f64,
+    sphi: f64,
+    wphi: f64,
+    sums: (f64, f64),
+) {
+    let (a, b) = (s.a, s.b);
+    let sg = s.omega_spin.signum();
+    let sp = (b * b * sphi * sphi + a * a * cphi * cphi).sqrt();
+    let dx = -b * sphi / sp * sg;
+    let dy = a * cphi / sp * sg;
+    acc.fx += wphi * dx * sums.0;
+    acc.fy += wphi * dy * sums.0;
+    // x τ_y − y τ_x with x = a(u_p + ρ cos φ), y = b(v_p + ρ sin φ).
+    let lever0 = a * a * up * cphi + b * b * vp * sphi;
+    acc.mz += wphi * sg / sp * (lever0 * sums.0 + sp * sp * sums.1);
+}
+
+fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
+    let mut acc = Traction::default();
+    let n_phi = rule.n_angle;
+    let wphi = 2.0 * PI / n_phi as f64;
+    let p2 = up * up + vp * vp;
+    let one_m_p2 = 1.0 - p2;
+    let speed_scale = s.omega_spin.abs();
+    for j in 0..n_phi {
+        let phi = wphi * (j as f64 + 0.5);
+        let (sphi, cphi) = phi.sin_cos();
+        let pd = up * cphi + vp * sphi;
+        let sq = (pd * pd + one_m_p2).sqrt();
+        // ρ_max = −pd + sq without cancellation.
+        let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
+        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+        let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+            let rho = rho_max * (1.0 - t * t);
+            // 1 − r² = (ρ_max − ρ)(ρ − ρ_min) = ρ_max t² (2 sq − ρ_max t²)
+            let root = (rho_max * (2.0 * sq - rho_max * t * t)).max(0.0).sqrt() * t;
+            (rho, w * 2.0 * rho_max * t, root)
+        });
+        let sums = pole_ray_sums(lub, s, speed_scale * sp, nodes);
+        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+    }
+    acc
+}
+
+fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
+    let mut acc = Traction::default();
+    let pm = (up * up + vp * vp).sqrt();
+    let phi0 = (-vp).atan2(-up);
+    let delta = (1.0 / pm).min(1.0).asin();
+    let speed_scale = s.omega_spin.abs();
+    for (&tc, &wc) in rule.angle_x.iter().zip(&rule.angle_w) {
+        let chi = PI * (tc - 0.5);
+        let off = delta * chi.sin();
+        let wphi = PI * wc * delta * chi.cos();
+        let phi = phi0 + off;
+        let (sphi, cphi) = phi.sin_cos();
+        let so = pm * off.sin();
+        let half = ((1.0 - so) * (1.0 + so)).max(0.0).sqrt();
+        let mid = pm * off.cos();
+        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+        let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+            let th = PI * t;
+            let (st, ct) = th.sin_cos();
+            let rho = mid - half * ct;
+            (rho, PI * w * half * st, half * st)
+        });
+        let sums = pole_ray_sums(lub, s, speed_scale * sp, nodes);
+        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+    }
+    acc
+}
+
+fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
+    let mut acc = Traction::default();
+    let n_psi = rule.n_angle;
+    let wpsi = 2.0 * PI / n_psi as f64;
+    let (a, b, w) = (s.a, s.b, s.omega_spin);
+    for j in 0..n_psi {
+        let psi = wpsi * (j as f64 + 0.5);
+        let (sps, cps) = psi.sin_cos();
+        for (&t, &wt) in rule.radial_x.iter().zip(&rule.radial_w) {
+            let th = 0.5 * PI * t;
+            let (r, root) = th.sin_cos();
+            let x = a * r * cps;
+            let y = b * r * sps;
+            let vx = s.v_slip - w * y;
+            let vy = s.v_side + w * x;
+            let speed = (vx * vx + vy * vy).sqrt();
+            if speed == 0.0 {
+                continue;
+            }
+            let tau = shear_stress(lub, s.p0 * root, speed, s.film);
+            // du dv = r dr dψ = sin ϑ cos ϑ dϑ dψ
+            let f = wpsi * 0.5 * PI * wt * r * root * tau / speed;
+            acc.fx += f * vx;
+            acc.fy += f * vy;
+            acc.mz += f * (x * vy - y * vx);
+        }
+    }
+    acc
+}
+
+/// A converged reference for tests and error estimates: the same rule family at
+/// `n_angle` × `n_radial` = 1024 × 256 by default, or any finer pair.
+pub fn traction_reference(lub: &Lubricant, s: &ContactState) -> Traction {
+    traction(lub, s, &Rule::new(1024, 256))
+}
+
+/// Brute-force Eq. 17 on a plain tensor rule (Gauss-Legendre in r, uniform in ψ), as the
+/// paper writes it: converges only like 1/N when the pole is inside. For comparison.
+pub fn traction_tensor_rule(lub: &Lubricant, s: &ContactState, n_r: usize, n_psi: usize) -> Traction {
+    let (xr, wr) = gauss_legendre_01(n_r);
+    let mut acc = Traction::default();
+    let wpsi = 2.0 * PI / n_psi as f64;
+    let (a, b, w) = (s.a, s.b, s.omega_spin);
+    for j in 0..n_psi {
+        let psi = wpsi * (j as f64 + 0.5);
+        let (sps, cps) = psi.sin_cos();
+        for (&r, &wt) in xr.iter().zip(&wr) {
+            let x = a * r * cps;
+            let y = b * r * sps;
+            let vx = s.v_slip - w * y;
+            let vy = s.v_side + w * x;
+            let speed = (vx * vx + vy * vy).sqrt();
+            if speed == 0.0 {
+                continue;
+            }
+            let p = s.p0 * (1.0 - r * r).max(0.0).sqrt();
+            let tau = shear_stress(lub, p, speed, s.film);
+            let f = wpsi * wt * r * tau / speed;
+            acc.fx += f * vx;
+            acc.fy += f * vy;
+            acc.mz += f * (x * vy - y * vx);
+        }
+    }
+    let ab = a * b;
+    Traction {
+        fx: ab * acc.fx,
+        fy: ab * acc.fy,
+        mz: ab * acc.mz,
+    }
+}
