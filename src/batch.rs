@@ -1,5 +1,7 @@
 //! One batch interface for cavity solves: N (design, operating point) pairs in, N result
-//! rows out, on the CPU (rayon, f64) now and on the GPU (f32) behind the same call.
+//! rows out, on the CPU (rayon, f64) or on the GPU (f32) behind the same call. The vehicle
+//! launch and the sweeps ask this interface for their cavity solves and never know which
+//! backend answered.
 
 use crate::design::Design;
 use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig};
@@ -10,6 +12,104 @@ use rayon::prelude::*;
 pub struct Job {
     pub design: u32,
     pub point: OperatingPoint,
+}
+
+/// Which backend a batch runs on, as the user asks for it (`--backend`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendChoice {
+    /// A GPU adapter when one exists, else the CPU (saying so on stderr).
+    #[default]
+    Auto,
+    /// A GPU adapter, or an error.
+    Gpu,
+    /// The f64 CPU reference path on all threads.
+    Cpu,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    #[error("--backend gpu: no GPU adapter found ({0})")]
+    NoAdapter(String),
+    #[error("job {index} names design {design}, but the batch has {designs} designs")]
+    BadDesignIndex {
+        index: usize,
+        design: u32,
+        designs: usize,
+    },
+    #[error("GPU: {0}")]
+    Gpu(String),
+}
+
+/// The backend a [`Solver`] resolved to.
+#[derive(Debug)]
+pub enum Backend {
+    Cpu,
+}
+
+/// A batch cavity solver on one backend.
+#[derive(Debug)]
+pub struct Solver {
+    backend: Backend,
+    cfg: SolverConfig,
+}
+
+impl Solver {
+    /// The CPU reference solver.
+    pub fn cpu() -> Solver {
+        Solver {
+            backend: Backend::Cpu,
+            cfg: SolverConfig::default(),
+        }
+    }
+
+    /// Resolve a backend choice. `Auto` falls back to the CPU and says so on stderr.
+    pub fn new(choice: BackendChoice) -> Result<Solver, BatchError> {
+        match choice {
+            BackendChoice::Cpu => Ok(Solver::cpu()),
+            BackendChoice::Gpu => Err(BatchError::NoAdapter("the GPU backend is not built yet".into())),
+            BackendChoice::Auto => {
+                eprintln!("tcvt: no GPU backend available, falling back to the CPU (f64 reference path)");
+                Ok(Solver::cpu())
+            }
+        }
+    }
+
+    pub fn config(&self) -> &SolverConfig {
+        &self.cfg
+    }
+
+    /// "cpu" or "gpu".
+    pub fn backend_name(&self) -> &'static str {
+        match self.backend {
+            Backend::Cpu => "cpu",
+        }
+    }
+
+    /// A human name of the device: the adapter's name, or the CPU's thread count.
+    pub fn device_name(&self) -> String {
+        match self.backend {
+            Backend::Cpu => format!("CPU f64 reference, {} threads", rayon::current_num_threads()),
+        }
+    }
+
+    /// Solve every job; results in job order.
+    pub fn solve(&self, designs: &[Design], jobs: &[Job]) -> Result<Vec<CavityResult>, BatchError> {
+        for (index, j) in jobs.iter().enumerate() {
+            if j.design as usize >= designs.len() {
+                return Err(BatchError::BadDesignIndex {
+                    index,
+                    design: j.design,
+                    designs: designs.len(),
+                });
+            }
+        }
+        match self.backend {
+            Backend::Cpu => Ok(solve_cpu(designs, jobs, &self.cfg)),
+        }
+    }
 }
 
 /// Solve every job on the CPU reference path, in parallel over all rayon threads.
