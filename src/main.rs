@@ -23,11 +23,14 @@ struct Cli {
 enum Command {
     /// Solve one cavity operating point (CPU reference, f64).
     Point(cli::point::PointArgs),
+    /// Run a design-space sweep (TOML file, or the built-in default) into Parquet tables.
+    Sweep(cli::sweep::SweepArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Point(a) => cli::point::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
     }
 }

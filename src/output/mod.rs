@@ -336,6 +336,29 @@ impl TableWriter {
         Ok(())
     }
 
+    /// Write a ready record batch as one row group (after any pending rows). Its schema
+    /// must be this table's (same columns, same order, same types).
+    pub fn write_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        self.flush()?;
+        let batch = RecordBatch::try_new(self.schema.clone(), batch.columns().to_vec()).map_err(|e| {
+            OutputError::Arrow {
+                path: self.tmp.clone(),
+                source: e,
+            }
+        })?;
+        let w = self.writer.as_mut().expect("writer open until finish");
+        w.write(&batch).map_err(|e| OutputError::Parquet {
+            path: self.tmp.clone(),
+            source: e,
+        })?;
+        w.flush().map_err(|e| OutputError::Parquet {
+            path: self.tmp.clone(),
+            source: e,
+        })?;
+        self.rows += batch.num_rows() as u64;
+        Ok(())
+    }
+
     /// Flush, close, fsync and rename into place. Returns the rows written.
     pub fn finish(mut self) -> Result<u64, OutputError> {
         self.flush()?;
@@ -364,6 +387,56 @@ impl Drop for TableWriter {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
+}
+
+/// Read a whole Parquet file back as record batches (one per row group, ≤ `batch_rows`
+/// rows each). Meant for one chunk file at a time: memory is the file's decoded size.
+pub fn read_batches(path: &Path) -> Result<Vec<RecordBatch>, OutputError> {
+    let file = File::open(path).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
+        .map_err(|e| OutputError::Parquet {
+            path: path.to_path_buf(),
+            source: e,
+        })?
+        .with_batch_size(1 << 16)
+        .build()
+        .map_err(|e| OutputError::Parquet {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+    reader
+        .map(|b| {
+            b.map_err(|e| OutputError::Arrow {
+                path: path.to_path_buf(),
+                source: e,
+            })
+        })
+        .collect()
+}
+
+/// The file-level key-value metadata of a Parquet file.
+pub fn read_key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, OutputError> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let file = File::open(path).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let r = SerializedFileReader::new(file).map_err(|e| OutputError::Parquet {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    Ok(r.metadata()
+        .file_metadata()
+        .key_value_metadata()
+        .map(|kv| {
+            kv.iter()
+                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                .collect()
+        })
+        .unwrap_or_default())
 }
 
 #[cfg(test)]

@@ -1,0 +1,341 @@
+//! `tcvt sweep`: run a design-space sweep into a folder of Parquet tables.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use tcvt::batch::{BackendChoice, Job, Solver};
+use tcvt::physics::OperatingPoint;
+use tcvt::sweep::generate::id_hex;
+use tcvt::sweep::runner::default_chunk;
+use tcvt::sweep::spec::{Target, Values};
+use tcvt::sweep::{self, Layout, Progress, RunOptions, Shard, SweepError, SweepSpec};
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Output (DIR): designs.parquet (one row per design: inputs, design_id, status, \
+map summaries), maps/chunk=NNNNNN/part-0.parquet (one row per design × operating point), \
+designs/chunk=NNNNNN/part-0.parquet (per-chunk design rows), sweep.json (layout). Every \
+column carries its SI unit in the Parquet field metadata (key `unit`) and in the file key \
+`units`. Ctrl-C stops after the current chunk and leaves only complete files."
+)]
+pub struct SweepArgs {
+    /// Sweep file (TOML). Without one: the built-in default (the paper's three motor
+    /// placements × a small geometry study; under a minute on two CPU cores).
+    pub file: Option<PathBuf>,
+    /// Output folder (created if missing).
+    #[arg(short = 'o', long = "out", value_name = "DIR", required_unless_present_any = ["dry_run", "print_default"])]
+    pub out: Option<PathBuf>,
+    /// Backend for the cavity solves.
+    #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
+    pub backend: BackendChoice,
+    /// Run only shard K of N (1-based): chunks c with c mod N = K-1. The union of all N
+    /// shards equals the one-machine run.
+    #[arg(long, value_name = "K/N", default_value = "1/1")]
+    pub shard: Shard,
+    /// Skip chunks already complete in DIR and finish the rest.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only the first N designs (needed for sweeps above 1,000,000 designs).
+    #[arg(long, value_name = "N")]
+    pub limit: Option<u64>,
+    /// Print the designs, points, and estimated time and disk, and exit without solving
+    /// the sweep (it times a few solves of the first design).
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Designs per chunk (one Parquet file per table per chunk). Default: about 4096
+    /// cavity solves per chunk, or the folder's layout when resuming.
+    #[arg(long, value_name = "N")]
+    pub chunk: Option<u64>,
+    /// Print the built-in default sweep file and exit.
+    #[arg(long)]
+    pub print_default: bool,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    // A second Ctrl-C exits at once (the .tmp files of the chunk in flight remain; a
+    // --resume removes them). async-signal-safe: an atomic swap and _exit only.
+    if STOP.swap(true, Ordering::SeqCst) {
+        unsafe { libc::_exit(130) };
+    }
+}
+
+fn install_signal_handlers() {
+    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only touches an atomic and calls _exit.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+fn fmt_duration(s: f64) -> String {
+    if !s.is_finite() {
+        "?".into()
+    } else if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+fn fmt_bytes(b: f64) -> String {
+    if b < 1e6 {
+        format!("{:.0} kB", b / 1e3)
+    } else if b < 1e9 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.2} GB", b / 1e9)
+    }
+}
+
+/// Rough compressed sizes per row, measured on the shipped sweeps (zstd level 3).
+const MAP_ROW_BYTES: f64 = 160.0;
+const DESIGN_ROW_BYTES: f64 = 120.0;
+
+fn load_spec(args: &SweepArgs) -> Result<SweepSpec> {
+    Ok(match &args.file {
+        Some(p) => SweepSpec::load(p)?,
+        None => sweep::default_spec()?,
+    })
+}
+
+pub fn run(args: SweepArgs) -> Result<()> {
+    if args.print_default {
+        print!("{}", sweep::DEFAULT_SWEEP);
+        return Ok(());
+    }
+    let spec = load_spec(&args)?;
+    spec.check_size(args.limit)?;
+    if args.chunk == Some(0) {
+        return Err(SweepError::BadChunk.into());
+    }
+    let solver = Solver::new(args.backend).context("choosing the backend")?;
+    if !spec.launches.is_empty() {
+        eprintln!(
+            "tcvt sweep: note: launches {:?} are parsed but not run (the vehicle module is not in this build); \
+             placement and motor parameters are carried into designs.parquet",
+            spec.launches
+        );
+    }
+    if args.dry_run {
+        return dry_run(&spec, &solver, &args);
+    }
+    let out = args.out.clone().context("-o DIR is required")?;
+    install_signal_handlers();
+    let opts = RunOptions {
+        out: out.clone(),
+        shard: args.shard,
+        resume: args.resume,
+        limit: args.limit,
+        chunk: args.chunk,
+    };
+    eprintln!(
+        "tcvt sweep: {} ({}): {} designs × {} points, backend {} ({}), shard {}, into {}",
+        spec.name,
+        spec.file,
+        opts.limit.map_or(spec.total, |l| l.min(spec.total)),
+        spec.grid.points(),
+        solver.backend_name(),
+        solver.device_name(),
+        opts.shard,
+        out.display()
+    );
+    let tty = std::io::stderr().is_terminal();
+    let mut last_line = Instant::now() - Duration::from_secs(10);
+    let mut report = |p: &Progress| {
+        let secs = p.elapsed.as_secs_f64().max(1e-9);
+        let rate = p.designs_run as f64 / secs;
+        let left = p.designs_total - p.designs_run - p.designs_skipped;
+        let eta = if rate > 0.0 { left as f64 / rate } else { f64::NAN };
+        let done = p.chunks_done == p.chunks_total;
+        let line = format!(
+            "chunk {}/{}  designs {}/{}{}  {:.1} designs/s  ETA {}",
+            p.chunks_done,
+            p.chunks_total,
+            p.designs_run + p.designs_skipped,
+            p.designs_total,
+            if p.designs_skipped > 0 {
+                format!(" ({} resumed)", p.designs_skipped)
+            } else {
+                String::new()
+            },
+            rate,
+            if done { "done".into() } else { fmt_duration(eta) }
+        );
+        if tty {
+            let width = 24usize;
+            let filled = (width as u64 * p.chunks_done / p.chunks_total.max(1)) as usize;
+            eprint!(
+                "\r\x1b[2K[{}{}] {line}",
+                "#".repeat(filled),
+                " ".repeat(width - filled)
+            );
+            if done {
+                eprintln!();
+            }
+            let _ = std::io::stderr().flush();
+        } else if done || last_line.elapsed() >= Duration::from_secs(2) {
+            eprintln!("tcvt sweep: {line}");
+            last_line = Instant::now();
+        }
+    };
+    let res = sweep::run(&spec, &solver, &opts, &STOP, &mut report);
+    let sum = match res {
+        Ok(s) => s,
+        Err(e @ SweepError::Interrupted { .. }) => {
+            if tty {
+                eprintln!();
+            }
+            eprintln!("tcvt sweep: {e}");
+            std::process::exit(130);
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let total = sum.total.as_secs_f64().max(1e-9);
+    eprintln!(
+        "tcvt sweep: {} designs solved ({} skipped as complete), {} cavity solves, {} map rows in {:.2} s: \
+         {:.1} designs/s, {:.0} cavity solves/s; solve {:.2} s, Parquet writing {:.3} s ({:.1}% of the run), \
+         generating {:.3} s",
+        sum.designs_run,
+        sum.designs_skipped,
+        sum.solves,
+        sum.map_rows,
+        total,
+        sum.designs_run as f64 / total,
+        sum.solves as f64 / total,
+        sum.solve.as_secs_f64(),
+        sum.write.as_secs_f64(),
+        100.0 * sum.write.as_secs_f64() / total,
+        sum.generate.as_secs_f64(),
+    );
+    if sum.assembled {
+        eprintln!("tcvt sweep: wrote {}", out.join("designs.parquet").display());
+    } else {
+        eprintln!(
+            "tcvt sweep: shard {} done; designs.parquet is assembled by a final unsharded `tcvt sweep FILE -o {} --resume` \
+             once every shard has finished (or read {}/designs/*/*.parquet directly)",
+            opts.shard,
+            out.display(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
+    let ppd = spec.grid.points();
+    let chunk = args.chunk.unwrap_or_else(|| default_chunk(ppd));
+    let layout = Layout::new(spec, args.limit, chunk);
+    let (own_chunks, own_designs) = layout.owned(args.shard);
+    println!("sweep        {} ({})", spec.name, spec.file);
+    println!(
+        "designs      {} in the sweep{}",
+        spec.total,
+        if layout.designs < spec.total {
+            format!(", first {} run (--limit)", layout.designs)
+        } else {
+            String::new()
+        }
+    );
+    for a in spec.describe_axes() {
+        println!("  axis       {a}");
+    }
+    if let Some(s) = spec.sample {
+        println!("  sample     {:?}, {} points, seed {}", s.method, s.count, s.seed);
+    }
+    println!(
+        "points       {} per design ({} tilt × {} torque × {} speed)",
+        ppd,
+        ppd / (spec.grid.torques.len() * spec.grid.speeds.len()).max(1),
+        spec.grid.torques.len(),
+        spec.grid.speeds.len()
+    );
+    println!(
+        "chunks       {} of {} designs; shard {} runs {} chunks, {} designs",
+        layout.chunks, layout.chunk, args.shard, own_chunks, own_designs
+    );
+    // Designs differing only in powertrain parameters share their cavity's map solves.
+    let pt_factor: u64 = spec
+        .axes
+        .iter()
+        .filter(|a| a.target.is_powertrain())
+        .map(|a| a.values.len() as u64)
+        .product::<u64>()
+        .max(1);
+    let solves = own_designs.div_ceil(pt_factor) * ppd as u64;
+    // Time a few solves of the first design through the chosen backend.
+    let first = spec.design(0);
+    let pts = spec.points(&first.design);
+    let jobs: Vec<Job> = pts
+        .iter()
+        .filter_map(|p| p.theta.map(|t| (t, p)))
+        .take(4 * rayon::current_num_threads())
+        .map(|(theta, p)| Job {
+            design: 0,
+            point: OperatingPoint {
+                theta,
+                alpha: 0.0,
+                beta: 0.0,
+                input_speed: p.input_speed,
+                input_torque: p.input_torque,
+            },
+        })
+        .collect();
+    let t = Instant::now();
+    solver.solve(&[first.design], &jobs)?;
+    let per_solve = t.elapsed().as_secs_f64() / jobs.len().max(1) as f64;
+    println!(
+        "cavity solves {} (≈ {:.2} ms each on {}, timed on {} points of the first design)",
+        solves,
+        per_solve * 1e3,
+        solver.device_name(),
+        jobs.len()
+    );
+    println!("time         ≈ {}", fmt_duration(solves as f64 * per_solve));
+    println!(
+        "disk         ≈ {} (≈ {} B per map row, {} B per design row, zstd)",
+        fmt_bytes(own_designs as f64 * (ppd as f64 * MAP_ROW_BYTES + DESIGN_ROW_BYTES)),
+        MAP_ROW_BYTES,
+        DESIGN_ROW_BYTES
+    );
+    let show = layout.designs.min(10);
+    println!("first {show} designs:");
+    for i in 0..show {
+        let g = spec.design(i);
+        let mut parts = Vec::new();
+        for a in &spec.axes {
+            let v = match (a.target, &a.values) {
+                (Target::Lubricant, Values::Label(_)) => {
+                    tcvt::sweep::generate::lubricant_name(&g.design.lubricant).into()
+                }
+                (Target::Placement, _) => g.powertrain.placement.as_str().into(),
+                (Target::RollerRollingRadius, _) => g.design.geometry.roller_rolling_radius.as_str().into(),
+                (Target::Field(p), _) => format!("{}", g.design.field(p).unwrap_or(f64::NAN)),
+                (Target::MotorPower, _) => format!("{} W", g.powertrain.motor_power),
+                (Target::MotorMaxSpeedRpm, _) => {
+                    format!("{:.1} rpm", g.powertrain.motor_max_speed / sweep::spec::RPM)
+                }
+                (Target::MotorLambda, _) => format!("{}", g.powertrain.motor_lambda),
+                _ => "?".into(),
+            };
+            parts.push(format!("{}={v}", a.key));
+        }
+        for s in &spec.sampled {
+            if let Target::Field(p) = s.target {
+                parts.push(format!("{}={:.6e}", s.key, g.design.field(p).unwrap_or(f64::NAN)));
+            }
+        }
+        println!("  {i:>6}  {}  {}", id_hex(g.design_id), parts.join("  "));
+    }
+    if layout.designs > show {
+        println!("  ... {} more", layout.designs - show);
+    }
+    Ok(())
+}
