@@ -616,7 +616,11 @@ fn parse_num(
         other => Err(ctx.err(
             v.span(),
             key,
-            format!("wrong type {}: expected {forms}", type_name(other)),
+            format!(
+                "wrong type {}: expected {forms}, within {}",
+                type_name(other),
+                range.describe()
+            ),
         )),
     }
 }
