@@ -95,9 +95,10 @@ fn fmt_bytes(b: f64) -> String {
     }
 }
 
-/// Rough compressed sizes per row, measured on the shipped sweeps (zstd level 3).
-const MAP_ROW_BYTES: f64 = 160.0;
-const DESIGN_ROW_BYTES: f64 = 120.0;
+/// Compressed sizes per row measured on sweeps/geometry.toml (zstd level 3): 132 B per map
+/// row; 121 B per design row in designs/ plus 96 B in the assembled designs.parquet.
+const MAP_ROW_BYTES: f64 = 135.0;
+const DESIGN_ROW_BYTES: f64 = 220.0;
 
 fn load_spec(args: &SweepArgs) -> Result<SweepSpec> {
     Ok(match &args.file {
@@ -288,6 +289,8 @@ fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
             },
         })
         .collect();
+    // One untimed warm-up (thread pool start, caches), then the timed batch.
+    solver.solve(&[first.design], &jobs[..jobs.len().min(1)])?;
     let t = Instant::now();
     solver.solve(&[first.design], &jobs)?;
     let per_solve = t.elapsed().as_secs_f64() / jobs.len().max(1) as f64;
