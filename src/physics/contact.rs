@@ -79,7 +79,7 @@ pub fn ellipticity(alpha_r: f64) -> f64 {
         let (f2, _, _) = ellipticity_residual(k + dk, alpha_r);
         let deriv = (f2 - f) / dk;
         let mut next = k - f / deriv;
-        if !(next > lo && next < hi) || !next.is_finite() {
+        if !(next > lo && next < hi && next.is_finite()) {
             next = 0.5 * (lo + hi);
         }
         if (next - k).abs() <= 1e-15 * k {

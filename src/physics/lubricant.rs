@@ -52,6 +52,27 @@ pub fn shear_stress(l: &Lubricant, p: f64, v: f64, h: f64) -> f64 {
     }
 }
 
+/// Where the film turns from Newtonian to limiting-shear: the pressure p* at which
+/// x = η(p)|V|/(τ_L(p) H) = 1 for sliding speed `v` and film `h`, and the slope
+/// dq/dp of q = ln x there [1/Pa]. `None` when x ≥ 1 already at p = 0 (no Newtonian edge).
+/// The traction quadrature grades its radial nodes around this ring.
+pub fn newtonian_transition(l: &Lubricant, v: f64, h: f64) -> Option<(f64, f64)> {
+    if v <= 0.0 {
+        return None;
+    }
+    let big_l = (l.eta0 / l.eta_inf).ln();
+    let mut p = 0.0f64;
+    for _ in 0..3 {
+        let z = ((limiting_shear_stress(l, p) * h / v).ln() - l.eta_inf.ln()) / big_l;
+        if z <= 1.0 {
+            return None;
+        }
+        p = l.cp * (z.powf(1.0 / l.z1) - 1.0);
+    }
+    let dq = l.z1 * big_l * (1.0 + p / l.cp).powf(l.z1 - 1.0) / l.cp - l.zeta / limiting_shear_stress(l, p);
+    Some((p, dq.max(1e-30)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,6 +83,15 @@ mod tests {
         assert!((viscosity(&l, 0.0) - l.eta0).abs() < 1e-15);
         // Above 2 GPa η reaches 1e9 Pa·s and more.
         assert!(viscosity(&l, 2.0e9) > 1e9);
+    }
+
+    #[test]
+    fn transition_pressure_gives_unit_x() {
+        let l = Lubricant::table3();
+        let (v, h) = (0.1, 3.5e-7);
+        let (p, _) = newtonian_transition(&l, v, h).unwrap();
+        let ln_x = ln_viscosity(&l, p) + v.ln() - (limiting_shear_stress(&l, p) * h).ln();
+        assert!(ln_x.abs() < 1e-3, "ln x = {ln_x} at p* = {p}");
     }
 
     #[test]

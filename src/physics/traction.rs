@@ -10,15 +10,23 @@
 //! smooth in its variables so Gauss-Legendre / trapezoid converge geometrically:
 //!
 //! - **inside** (|P| < 1): polar coordinates (ρ, φ) centred on the pole; the ray from P
-//!   in direction φ leaves the disk at ρ_max(φ). ρ = ρ_max (1 − t²) makes the pressure's
-//!   square-root edge smooth; periodic midpoint rule in φ, Gauss-Legendre in t.
+//!   in direction φ leaves the disk at ρ_max(φ). ρ = ρ_max (1 − u²) makes the pressure's
+//!   square-root edge smooth. Rays in two halves around the direction of the nearest edge
+//!   point, Gauss-Legendre graded towards it (sinh map, width sqrt(2(1 − |P|))). Where the
+//!   pole sits at low pressure its Newtonian zone (|V| → 0) gets a panel of its own.
 //! - **outside** (1 ≤ |P| < [`FAR_POLE`]): the same pole-centred polar coordinates over
-//!   the cone of rays that meet the disk, φ = φ0 + Δ sin χ, ρ = mid − half·cos ϑ;
-//!   Gauss-Legendre in χ and ϑ.
+//!   the cone of rays that meet the disk, φ = φ0 + Δ sin χ, ρ = mid − half·cos ϑ, each
+//!   chord in two halves from its two edges; Gauss-Legendre in χ and ϑ.
 //! - **far** (|P| ≥ [`FAR_POLE`], or no spin): the ellipse's own polar coordinates with
-//!   r = sin ϑ; midpoint rule in ψ, Gauss-Legendre in ϑ.
+//!   r = cos(πu/2); midpoint rule in ψ, Gauss-Legendre in u.
+//!
+//! In every rule the radial nodes are graded (sinh map, [`EdgeMap`]) around the thin ring
+//! near the edge where the film turns from Newtonian to limiting shear: Roelands η is
+//! doubly exponential in p, so that ring is a near-step that a plain rule cannot resolve.
+//! Errors are measured relative to the traction capacity ∫τ_L dA ([`traction_capacity`]);
+//! the README gives the measured table.
 
-use super::lubricant::shear_stress;
+use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, shear_stress};
 use crate::design::Lubricant;
 use std::f64::consts::PI;
 
@@ -113,12 +121,16 @@ pub struct Rule {
     /// Gauss-Legendre on [0, 1] with `n_angle` nodes (the outside rule's χ).
     pub angle_x: Vec<f64>,
     pub angle_w: Vec<f64>,
+    /// Gauss-Legendre on [0, 1] with `n_angle / 2` nodes (each half of the inside rule).
+    pub half_angle_x: Vec<f64>,
+    pub half_angle_w: Vec<f64>,
 }
 
 impl Rule {
     pub fn new(n_angle: usize, n_radial: usize) -> Rule {
         let (radial_x, radial_w) = gauss_legendre_01(n_radial);
         let (angle_x, angle_w) = gauss_legendre_01(n_angle);
+        let (half_angle_x, half_angle_w) = gauss_legendre_01((n_angle / 2).max(1));
         Rule {
             n_angle,
             n_radial,
@@ -126,6 +138,8 @@ impl Rule {
             radial_w,
             angle_x,
             angle_w,
+            half_angle_x,
+            half_angle_w,
         }
     }
 
@@ -136,8 +150,8 @@ impl Rule {
 }
 
 /// The default rule (nodes chosen by the convergence test, see README).
-pub const DEFAULT_N_ANGLE: usize = 48;
-pub const DEFAULT_N_RADIAL: usize = 16;
+pub const DEFAULT_N_ANGLE: usize = 64;
+pub const DEFAULT_N_RADIAL: usize = 24;
 
 impl Default for Rule {
     fn default() -> Self {
@@ -196,7 +210,84 @@ pub fn traction(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     }
 }
 
-/// Accumulate one pole-centred ray: Σ w·τ·ρ and Σ w·τ·ρ² for the force and moment.
+/// Radial grading around the Newtonian-to-limiting-shear ring near the ellipse edge.
+///
+/// On every ray the radial variable u ∈ [0, 1] starts at the pressure edge (u = 0) where
+/// sqrt(1 − r²) ≈ c_edge·u. The film turns from Newtonian to limiting shear within a thin
+/// ring at p ≈ p* (Roelands η is doubly exponential in p), i.e. at u* = p*/(p0 c_edge),
+/// over a width w ≈ 1/(p0 c_edge dq/dp). A plain Gauss-Legendre rule misses that step and
+/// converges only algebraically; the sinh map u = u* + w sinh(μξ − η) of Johnston &
+/// Elliott clusters the nodes there and restores fast convergence.
+/// Width of the graded ring in units of 1/(dq/dp) (q = ln of the Newtonian/limiting ratio).
+pub const WIDTH_FACTOR: f64 = 1.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeMap {
+    u_star: f64,
+    w: f64,
+    mu: f64,
+    eta: f64,
+    active: bool,
+}
+
+impl EdgeMap {
+    /// Identity map (no Newtonian ring inside the ray).
+    pub const IDENTITY: EdgeMap = EdgeMap {
+        u_star: 0.0,
+        w: 1.0,
+        mu: 0.0,
+        eta: 0.0,
+        active: false,
+    };
+
+    /// The map for a ray whose edge has sliding speed `v_edge` and slope `c_edge`
+    /// (sqrt(1 − r²) ≈ c_edge·u), over u ∈ [0, 1].
+    pub fn new(lub: &Lubricant, s: &ContactState, c_edge: f64, v_edge: f64) -> EdgeMap {
+        Self::on(lub, s, c_edge, v_edge, 1.0)
+    }
+
+    /// As [`EdgeMap::new`] over u ∈ [0, len] (the map's output is divided back by `len`).
+    pub fn on(lub: &Lubricant, s: &ContactState, c_edge: f64, v_edge: f64, len: f64) -> EdgeMap {
+        let Some((p_star, dq_dp)) = newtonian_transition(lub, v_edge, s.film) else {
+            return EdgeMap::IDENTITY;
+        };
+        let scale = s.p0 * c_edge * len;
+        let u_star = p_star / scale;
+        if !(u_star > 0.0 && u_star < 1.0) {
+            return EdgeMap::IDENTITY;
+        }
+        EdgeMap::sinh(u_star, (WIDTH_FACTOR / (scale * dq_dp)).clamp(1e-9, 1.0))
+    }
+
+    /// The sinh map of [0, 1] clustering nodes at `u_star` ∈ [0, 1] with width `w`.
+    pub fn sinh(u_star: f64, w: f64) -> EdgeMap {
+        let a0 = (u_star / w).asinh();
+        let a1 = ((1.0 - u_star) / w).asinh();
+        EdgeMap {
+            u_star,
+            w,
+            mu: 0.5 * (a0 + a1),
+            eta: 0.5 * (a0 - a1),
+            active: true,
+        }
+    }
+
+    /// u(t) and du/dt for a Gauss-Legendre node t ∈ [0, 1].
+    #[inline]
+    pub fn map(&self, t: f64) -> (f64, f64) {
+        if !self.active {
+            return (t, 1.0);
+        }
+        let arg = self.mu * (2.0 * t - 1.0) - self.eta;
+        (
+            (self.u_star + self.w * arg.sinh()).clamp(0.0, 1.0),
+            2.0 * self.w * self.mu * arg.cosh(),
+        )
+    }
+}
+
+/// Σ w·τ·ρ·dρ and Σ w·τ·ρ²·dρ along one pole-centred ray. `nodes` yields
+/// (ρ, weight·dρ/dt, sqrt(1 − r²)).
 #[inline]
 fn pole_ray_sums(
     lub: &Lubricant,
@@ -204,7 +295,6 @@ fn pole_ray_sums(
     speed_per_rho: f64,
     nodes: impl Iterator<Item = (f64, f64, f64)>,
 ) -> (f64, f64) {
-    // nodes yield (ρ, dρ·w, sqrt(1 − r²))
     let mut s0 = 0.0;
     let mut s1 = 0.0;
     for (rho, wd, root) in nodes {
@@ -242,29 +332,76 @@ fn add_ray(
     acc.mz += wphi * sg / sp * (lever0 * sums.0 + sp * sp * sums.1);
 }
 
+/// Radius (unit-disk units) of the Newtonian zone around the pole, where |V| → 0:
+/// η(p_pole)|ω| s ρ / (τ_L H) = 1.
+#[inline]
+fn pole_zone_radius(lub: &Lubricant, s: &ContactState, p_pole: f64, speed_per_rho: f64) -> f64 {
+    let ln_r =
+        (limiting_shear_stress(lub, p_pole) * s.film).ln() - ln_viscosity(lub, p_pole) - speed_per_rho.ln();
+    ln_r.min(700.0).exp()
+}
+
+/// Pole zones smaller than this fraction of the ray are left to the edge-graded panel.
+pub const POLE_ZONE_MIN: f64 = 1e-4;
+
 fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
     let mut acc = Traction::default();
-    let n_phi = rule.n_angle;
-    let wphi = 2.0 * PI / n_phi as f64;
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = s.omega_spin.abs();
-    for j in 0..n_phi {
-        let phi = wphi * (j as f64 + 0.5);
-        let (sphi, cphi) = phi.sin_cos();
-        let pd = up * cphi + vp * sphi;
-        let sq = (pd * pd + one_m_p2).sqrt();
-        // ρ_max = −pd + sq without cancellation.
-        let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
-        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
-        let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
-            let rho = rho_max * (1.0 - t * t);
-            // 1 − r² = (ρ_max − ρ)(ρ − ρ_min) = ρ_max t² (2 sq − ρ_max t²)
-            let root = (rho_max * (2.0 * sq - rho_max * t * t)).max(0.0).sqrt() * t;
-            (rho, w * 2.0 * rho_max * t, root)
-        });
-        let sums = pole_ray_sums(lub, s, speed_scale * sp, nodes);
-        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+    let p_pole = s.p0 * one_m_p2.max(0.0).sqrt();
+    // Rays in two halves φ = φ_n ± π·u around the direction φ_n of the nearest edge point,
+    // graded towards φ_n where ρ_max(φ) ≈ (1 − |P|) + δ²/2 varies on the scale sqrt(2(1 − |P|)).
+    let phi_n = vp.atan2(up);
+    let pm = p2.sqrt();
+    let amap = EdgeMap::sinh(0.0, ((2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    for side in [-1.0f64, 1.0] {
+        for (&ta, &wa) in rule.half_angle_x.iter().zip(&rule.half_angle_w) {
+            let (ua, dua) = amap.map(ta);
+            let phi = phi_n + side * PI * ua;
+            let wphi = PI * wa * dua;
+            let (sphi, cphi) = phi.sin_cos();
+            let pd = up * cphi + vp * sphi;
+            let sq = (pd * pd + one_m_p2).sqrt();
+            // ρ_max = −pd + sq without cancellation.
+            let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
+            let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+            let speed_per_rho = speed_scale * sp;
+            // Panel A: the Newtonian zone around the pole, ρ ∈ [0, ρ_a], when it matters.
+            let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
+            let mut sums = (0.0, 0.0);
+            let mut u_len = 1.0;
+            if rho_zone > POLE_ZONE_MIN * rho_max {
+                let rho_a = (8.0 * rho_zone).min(0.5 * rho_max);
+                u_len = (1.0 - rho_a / rho_max).sqrt();
+                let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+                    let rho = rho_a * t;
+                    let root = ((rho_max - rho) * (rho + 2.0 * sq - rho_max)).max(0.0).sqrt();
+                    (rho, w * rho_a, root)
+                });
+                sums = pole_ray_sums(lub, s, speed_per_rho, nodes);
+            }
+            // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring;
+            // 1 − r² = (ρ_max − ρ)(ρ − ρ_min) = ρ_max u² (2 sq − ρ_max u²).
+            let edge = EdgeMap::on(
+                lub,
+                s,
+                (2.0 * sq * rho_max).sqrt(),
+                speed_per_rho * rho_max,
+                u_len,
+            );
+            let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+                let (un, dun) = edge.map(t);
+                let (u, du) = (un * u_len, dun * u_len);
+                let rho = rho_max * (1.0 - u * u);
+                let root = (rho_max * (2.0 * sq - rho_max * u * u)).max(0.0).sqrt() * u;
+                (rho, w * du * 2.0 * rho_max * u, root)
+            });
+            let b = pole_ray_sums(lub, s, speed_per_rho, nodes);
+            sums.0 += b.0;
+            sums.1 += b.1;
+            add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+        }
     }
     acc
 }
@@ -285,13 +422,23 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
         let half = ((1.0 - so) * (1.0 + so)).max(0.0).sqrt();
         let mid = pm * off.cos();
         let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
-        let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
-            let th = PI * t;
-            let (st, ct) = th.sin_cos();
-            let rho = mid - half * ct;
-            (rho, PI * w * half * st, half * st)
-        });
-        let sums = pole_ray_sums(lub, s, speed_scale * sp, nodes);
+        let speed_per_rho = speed_scale * sp;
+        // The chord ρ = mid − half cos ϑ, ϑ ∈ [0, π], in two halves each starting at its
+        // edge: ϑ = (π/2) u (near end) and ϑ = π − (π/2) u (far end); sqrt(1 − r²) = half sin ϑ.
+        let mut sums = (0.0, 0.0);
+        for end in [-1.0f64, 1.0] {
+            let rho_edge = mid + end * half;
+            let edge = EdgeMap::new(lub, s, 0.5 * PI * half, speed_per_rho * rho_edge);
+            let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+                let (u, du) = edge.map(t);
+                let (st, ct) = (0.5 * PI * u).sin_cos();
+                let rho = mid + end * half * ct;
+                (rho, 0.5 * PI * w * du * half * st, half * st)
+            });
+            let (a0, a1) = pole_ray_sums(lub, s, speed_per_rho, nodes);
+            sums.0 += a0;
+            sums.1 += a1;
+        }
         add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
     }
     acc
@@ -305,9 +452,13 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     for j in 0..n_psi {
         let psi = wpsi * (j as f64 + 0.5);
         let (sps, cps) = psi.sin_cos();
+        // Edge point of this ray and its sliding speed.
+        let (vx_e, vy_e) = (s.v_slip - w * b * sps, s.v_side + w * a * cps);
+        let edge = EdgeMap::new(lub, s, 0.5 * PI, (vx_e * vx_e + vy_e * vy_e).sqrt());
         for (&t, &wt) in rule.radial_x.iter().zip(&rule.radial_w) {
-            let th = 0.5 * PI * t;
-            let (r, root) = th.sin_cos();
+            // r = cos(πu/2), sqrt(1 − r²) = sin(πu/2): u = 0 at the edge.
+            let (u, du) = edge.map(t);
+            let (root, r) = (0.5 * PI * u).sin_cos();
             let x = a * r * cps;
             let y = b * r * sps;
             let vx = s.v_slip - w * y;
@@ -317,14 +468,20 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
                 continue;
             }
             let tau = shear_stress(lub, s.p0 * root, speed, s.film);
-            // du dv = r dr dψ = sin ϑ cos ϑ dϑ dψ
-            let f = wpsi * 0.5 * PI * wt * r * root * tau / speed;
+            // du dv = r dr dψ, dr = −(π/2) sin(πu/2) du
+            let f = wpsi * 0.5 * PI * wt * du * r * root * tau / speed;
             acc.fx += f * vx;
             acc.fy += f * vy;
             acc.mz += f * (x * vy - y * vx);
         }
     }
     acc
+}
+
+/// The traction capacity ∫ τ_L(p) dA = π a b (τ_L0 + (2/3) ζ p0) [N]: the force if the
+/// whole film sheared at its limit in one direction. The scale of traction errors.
+pub fn traction_capacity(lub: &Lubricant, s: &ContactState) -> f64 {
+    PI * s.a * s.b * (lub.tau_l0 + 2.0 / 3.0 * lub.zeta * s.p0)
 }
 
 /// A converged reference for tests and error estimates: the same rule family at
