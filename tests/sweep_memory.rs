@@ -21,7 +21,9 @@ input_speed_rpm = [2000.0]
     )
 }
 
-/// Run the sweep in a child and return its peak resident set size [kB].
+/// Run the sweep in a child and return its peak resident set size [kB]. The child is
+/// reaped by `wait4` (which also returns its resource usage), not by `Child::wait`.
+#[allow(clippy::zombie_processes)]
 fn max_rss_kb(file: &Path, out: &Path) -> i64 {
     let child = tcvt()
         .args([

@@ -89,7 +89,10 @@ pub fn table(batches: &[RecordBatch]) -> Table {
 
 /// Every Parquet file under `dir` (relative path → table and key-value metadata), and
 /// every other file name (to catch leftovers such as *.tmp).
-pub fn folder(dir: &Path) -> (BTreeMap<String, (Table, Vec<(String, String)>)>, Vec<String>) {
+/// Parquet files of a folder: relative path → (table, file key-value metadata).
+pub type Files = BTreeMap<String, (Table, Vec<(String, String)>)>;
+
+pub fn folder(dir: &Path) -> (Files, Vec<String>) {
     let mut tables = BTreeMap::new();
     let mut others = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
