@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-// 60 chunks of one design (30 points each), so a kill after the third chunk lands with
+// 60 chunks of one design (12 points each), so a kill after the third chunk lands with
 // most of the sweep still to run.
 const SWEEP: &str = r#"
 name = "resume"
@@ -17,8 +17,8 @@ name = "resume"
 "geometry.cavity_radius" = { linear = [0.036, 0.044], count = 6 }
 "cam.preload" = { linear = [0.0, 900.0], count = 10 }
 [grid]
-theta_deg = { linear = [-30.0, 30.0], count = 5 }
-input_torque = [10.0, 30.0, 60.0]
+theta_deg = [-25.0, 0.0, 25.0]
+input_torque = [10.0, 60.0]
 input_speed_rpm = [1500.0, 3000.0]
 "#;
 

@@ -258,6 +258,10 @@ impl SweepSpec {
 }
 
 #[cfg(test)]
+/// cavity_id of `Design::default()` (Table 3) as of this format; change only on purpose.
+const PINNED_TABLE3_CAVITY_ID: &str = "3aa6cdb530a445ce";
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -305,6 +309,27 @@ mod tests {
         .unwrap();
         assert!((ye / ys - 0.6).abs() < 1e-12);
         assert!(theta_for_ratio(&d, 0.1).is_none());
+    }
+
+    #[test]
+    fn ratio_grids_become_tilts_per_design() {
+        let text = "[grid]\nratio = [0.5, 1.0, 2.0, 50.0]\ninput_torque = [30.0]\ninput_speed = [200.0]\n";
+        let spec = SweepSpec::parse(text, "r.toml", None).unwrap();
+        let pts = spec.points(&spec.design(0).design);
+        assert_eq!(pts.len(), 4);
+        assert!(pts[0].theta.unwrap() > 0.0, "ratio < 1 is reduction, θ > 0");
+        assert!(pts[1].theta.unwrap().abs() < 1e-12);
+        assert!(pts[2].theta.unwrap() < 0.0);
+        assert!(pts[3].theta.is_none(), "50 is beyond the tilt limit");
+        assert_eq!(pts[3].ratio_target, 50.0);
+    }
+
+    #[test]
+    fn table3_id_is_pinned() {
+        // design_id is part of the output format: a change here breaks joins with old runs.
+        let c = cavity_id(&Design::default());
+        assert_eq!(id_hex(c), format!("{c:016x}"));
+        assert_eq!(id_hex(c), PINNED_TABLE3_CAVITY_ID);
     }
 
     #[test]

@@ -101,6 +101,9 @@ pub struct RunOptions {
     pub chunk: Option<u64>,
 }
 
+/// Jobs per solver call on the CPU backend (a stop request is checked between calls).
+pub const CPU_SLICE_JOBS: usize = 256;
+
 /// Chunk size giving about 4096 cavity solves per chunk.
 pub fn default_chunk(points_per_design: usize) -> u64 {
     (4096 / points_per_design.max(1) as u64).clamp(1, 65_536)
@@ -447,7 +450,22 @@ fn run_chunk(
     }
     sum.generate += tg.elapsed();
     let ts = Instant::now();
-    let results = solver.solve(&cavities, &jobs)?;
+    // The CPU path takes the chunk in slices so that Ctrl-C is honoured within a second or
+    // so; a GPU backend gets the whole chunk in one batch.
+    let slice = if solver.backend_name() == "cpu" {
+        CPU_SLICE_JOBS
+    } else {
+        jobs.len().max(1)
+    };
+    let mut results: Vec<CavityResult> = Vec::with_capacity(jobs.len());
+    for part in jobs.chunks(slice) {
+        if stop.load(Ordering::SeqCst) {
+            return Err(SweepError::Interrupted {
+                written: sum.chunks_written,
+            });
+        }
+        results.extend(solver.solve(&cavities, part)?);
+    }
     sum.solve += ts.elapsed();
     sum.solves += jobs.len() as u64;
     if stop.load(Ordering::SeqCst) {
