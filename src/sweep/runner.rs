@@ -101,8 +101,9 @@ pub struct RunOptions {
     pub chunk: Option<u64>,
 }
 
-/// Jobs per solver call on the CPU backend (a stop request is checked between calls).
-pub const CPU_SLICE_JOBS: usize = 256;
+/// Jobs per solver call and CPU thread on the CPU backend (a stop request is checked
+/// between calls).
+pub const CPU_SLICE_JOBS_PER_THREAD: usize = 128;
 
 /// Chunk size giving about 4096 cavity solves per chunk.
 pub fn default_chunk(points_per_design: usize) -> u64 {
@@ -453,7 +454,7 @@ fn run_chunk(
     // The CPU path takes the chunk in slices so that Ctrl-C is honoured within a second or
     // so; a GPU backend gets the whole chunk in one batch.
     let slice = if solver.backend_name() == "cpu" {
-        CPU_SLICE_JOBS
+        CPU_SLICE_JOBS_PER_THREAD * rayon::current_num_threads()
     } else {
         jobs.len().max(1)
     };
