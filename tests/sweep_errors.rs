@@ -204,3 +204,36 @@ fn a_million_fold_product_needs_limit_and_fails_before_any_work() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn shipped_sweeps_parse_and_the_geometry_study_has_ten_thousand_designs() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let s = SweepSpec::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            s.check_size(None).unwrap();
+            names.push((p.file_stem().unwrap().to_string_lossy().to_string(), s.total));
+        }
+    }
+    names.sort();
+    let get = |n: &str| names.iter().find(|(k, _)| k == n).map(|(_, t)| *t);
+    for n in [
+        "paper",
+        "geometry",
+        "lubricants",
+        "placement",
+        "preload",
+        "default",
+    ] {
+        assert!(get(n).is_some(), "sweeps/{n}.toml missing: {names:?}");
+    }
+    assert!(get("geometry").unwrap() >= 10_000);
+    assert_eq!(get("paper"), Some(3));
+    // The embedded default is the shipped file.
+    assert_eq!(
+        tcvt::sweep::DEFAULT_SWEEP,
+        std::fs::read_to_string(dir.join("default.toml")).unwrap()
+    );
+}
