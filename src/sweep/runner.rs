@@ -323,9 +323,11 @@ pub fn run(
     }
     let layout = manifest(spec, opts)?;
     let out = &opts.out;
-    let owned: Vec<u64> = (0..layout.chunks).filter(|c| opts.shard.owns(*c)).collect();
+    // The chunks this shard owns, lazily (nothing proportional to the sweep is held).
+    let shard = opts.shard;
+    let owned = move || (0..layout.chunks).filter(move |c| shard.owns(*c));
     if !opts.resume {
-        if let Some(c) = owned.iter().find(|c| is_complete(out, **c)) {
+        if let Some(c) = owned().find(|c| is_complete(out, *c)) {
             return Err(SweepError::Layout {
                 path: out.clone(),
                 message: format!(
@@ -335,7 +337,7 @@ pub fn run(
         }
     }
     // Leftovers of a killed run: unfinished temporaries of the chunks this shard owns.
-    for &c in &owned {
+    for c in owned() {
         for p in [maps_path(out, c), designs_chunk_path(out, c)] {
             let t = tmp_of(&p);
             if t.exists() {
@@ -343,19 +345,19 @@ pub fn run(
             }
         }
     }
-    let (_, designs_total) = layout.owned(opts.shard);
+    let (chunks_total, designs_total) = layout.owned(opts.shard);
     let maps_meta = file_metadata(spec, solver, "maps", &layout);
     let designs_meta = file_metadata(spec, solver, "designs", &layout);
     let mut sum = RunSummary::default();
     let mut progress = Progress {
         chunks_done: 0,
-        chunks_total: owned.len() as u64,
+        chunks_total,
         designs_run: 0,
         designs_skipped: 0,
         designs_total,
         elapsed: Duration::ZERO,
     };
-    for &c in &owned {
+    for c in owned() {
         let range = layout.range(c);
         let n = range.end - range.start;
         if stop.load(Ordering::SeqCst) {
