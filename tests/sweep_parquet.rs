@@ -152,13 +152,18 @@ fn tables_read_back_with_units_and_equal_a_direct_solve() {
     let ids = str_col(&designs, "design_id");
     let idx = u64_col(&designs, "design_index");
     let placement = str_col(&designs, "placement");
-    let lub = str_col(&designs, "lubricant_name");
+    let lub = str_col(&designs, "lubricant_preset");
     for i in 0..16 {
         let g = spec.design(i as u64);
         assert_eq!(idx[i], i as u64);
         assert_eq!(ids[i], tcvt::sweep::id_hex(g.design_id));
         assert_eq!(placement[i], g.powertrain.placement.as_str());
-        assert_eq!(lub[i], tcvt::sweep::generate::lubricant_name(&g.design.lubricant));
+        assert_eq!(lub[i], g.lubricant_preset);
+        assert_eq!(
+            tcvt::design::Lubricant::preset(&lub[i]),
+            Some(g.design.lubricant),
+            "no lubricant.* axis here: the fluid is the preset"
+        );
         assert_eq!(f64_col(&designs, "motor_power")[i], 10000.0);
     }
     assert!(lub.contains(&"mineral_oil_100c".to_string()) && lub.contains(&"table3".to_string()));

@@ -315,9 +315,7 @@ fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
         let mut parts = Vec::new();
         for a in &spec.axes {
             let v = match (a.target, &a.values) {
-                (Target::Lubricant, Values::Label(_)) => {
-                    tcvt::sweep::generate::lubricant_name(&g.design.lubricant).into()
-                }
+                (Target::Lubricant, Values::Label(_)) => g.lubricant_preset.into(),
                 (Target::Placement, _) => g.powertrain.placement.as_str().into(),
                 (Target::RollerRollingRadius, _) => g.design.geometry.roller_rolling_radius.as_str().into(),
                 (Target::Field(p), _) => format!("{}", g.design.field(p).unwrap_or(f64::NAN)),

@@ -12,7 +12,7 @@
 //!   jittered uniformly inside the stratum.
 //! - Sobol: Owen-scrambled Sobol (Burley 2020, the `sobol_burley` crate), ≤ 2^16 points.
 
-use super::spec::{apply_num, apply_str, Angle, Powertrain, SampleMethod, SweepSpec, Values};
+use super::spec::{apply_num, apply_str, Angle, Powertrain, SampleMethod, SweepSpec, Target, Values};
 use crate::design::{Design, Lubricant, RANGES};
 use crate::physics::geometry::{contact_heights, Attitude};
 
@@ -23,6 +23,10 @@ pub struct Generated {
     pub index: u64,
     pub design: Design,
     pub powertrain: Powertrain,
+    /// The lubricant preset the fluid started from: the `lubricant` axis's value, else the
+    /// base's preset ("custom" when the base fluid is not a preset). Any `lubricant.*` axis
+    /// then changes fields of it.
+    pub lubricant_preset: &'static str,
     /// Stable id of every parameter (cavity + powertrain).
     pub design_id: u64,
     /// Stable id of the cavity parameters only (what the maps depend on).
@@ -189,6 +193,7 @@ impl SweepSpec {
     pub fn design(&self, index: u64) -> Generated {
         let mut design = self.base;
         let mut pt = self.base_powertrain;
+        let mut lubricant_preset = lubricant_name(&self.base.lubricant);
         let sample_index = index / self.discrete_count;
         let mut rest = index % self.discrete_count;
         // Digits, last axis fastest.
@@ -202,6 +207,11 @@ impl SweepSpec {
         for (a, &k) in self.axes.iter().zip(&digits) {
             if let Values::Label(v) = &a.values {
                 apply_str(&mut design, &mut pt, a.target, &v[k]);
+                if a.target == Target::Lubricant {
+                    if let Some(p) = Lubricant::PRESETS.iter().find(|p| **p == v[k]) {
+                        lubricant_preset = p;
+                    }
+                }
             }
         }
         for (a, &k) in self.axes.iter().zip(&digits) {
@@ -229,6 +239,7 @@ impl SweepSpec {
             index,
             design,
             powertrain: pt,
+            lubricant_preset,
             design_id: design_id(cavity, &pt),
             cavity_id: cavity,
         }

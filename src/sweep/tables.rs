@@ -4,7 +4,7 @@
 //!   over the design's map points that solved `ok` (NaN when none did).
 //! - `maps`: one row per (design, operating point).
 
-use super::generate::{id_hex, lubricant_name, Generated, PointSpec};
+use super::generate::{id_hex, Generated, PointSpec};
 use crate::design::RANGES;
 use crate::output::{ColumnSpec, Kind, TableWriter};
 use crate::physics::{CavityResult, Status};
@@ -59,10 +59,10 @@ pub fn design_columns() -> &'static [ColumnSpec] {
                 "Eq. 6 reading: exact (R) or paper (r_R)",
             ),
             ColumnSpec::new(
-                "lubricant_name",
+                "lubricant_preset",
                 Kind::Str,
                 "",
-                "preset the fluid equals, or custom",
+                "preset the fluid started from (axis or base; custom if none); lubricant_* hold the values used",
             ),
             ColumnSpec::new(
                 "placement",
@@ -367,7 +367,7 @@ pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary) {
         }
     }
     row.str(d.geometry.roller_rolling_radius.as_str())
-        .str(lubricant_name(&d.lubricant))
+        .str(g.lubricant_preset)
         .str(pt.placement.as_str())
         .f64(pt.motor_power)
         .f64(pt.motor_max_speed)
