@@ -1274,6 +1274,32 @@ mod tests {
     }
 
     #[test]
+    fn nested_axes_base_file_and_overrides() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut d = Design::default();
+        d.cam.lead = 0.02;
+        std::fs::write(dir.path().join("d.toml"), d.to_toml_string()).unwrap();
+        let text = "base_file = \"d.toml\"\n[base]\nlubricant = \"mineral_oil_100c\"\ncam.preload = 100.0\n\
+                    [vehicle]\nplacement = \"p4_wheels\"\nmotor.power = 20000.0\n\
+                    [axes.geometry]\ncavity_radius = { linear = [0.036, 0.044], count = 3 }\n\
+                    half_cone_angle_deg = [55.0, 60.0]\n[axes]\n\"motor.lambda\" = [2.0, 4.0]\n";
+        let s = SweepSpec::parse(text, "n.toml", Some(dir.path())).unwrap();
+        assert_eq!(s.total, 12);
+        assert_eq!(s.base.cam.lead, 0.02);
+        assert_eq!(s.base.cam.preload, 100.0);
+        assert_eq!(Some(s.base.lubricant), Lubricant::preset("mineral_oil_100c"));
+        assert_eq!(s.base_powertrain.placement, Placement::P4Wheels);
+        assert_eq!(s.base_powertrain.motor_power, 20000.0);
+        // Powertrain axes vary fastest.
+        assert_eq!(s.axes.last().unwrap().key, "motor.lambda");
+        let g = s.design(1);
+        assert_eq!(g.powertrain.motor_lambda, 4.0);
+        assert_eq!(g.design.geometry.cavity_radius, 0.036);
+        assert_eq!(g.lubricant_preset, "mineral_oil_100c");
+        assert_eq!(s.design(11).design.geometry.cavity_radius, 0.044);
+    }
+
+    #[test]
     fn minimal_sweep_is_one_design() {
         let s = SweepSpec::parse("name = \"x\"\n", "x.toml", None).unwrap();
         assert_eq!(s.total, 1);
