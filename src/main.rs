@@ -23,11 +23,25 @@ struct Cli {
 enum Command {
     /// Solve one cavity operating point (CPU reference, f64).
     Point(cli::point::PointArgs),
+    /// Print a design file (the paper's Table 3 by default) to copy and edit.
+    Design(cli::design::DesignArgs),
 }
 
-fn main() -> anyhow::Result<()> {
+fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // One readable chain of causes, whatever RUST_BACKTRACE says.
+            eprintln!("tcvt: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Point(a) => cli::point::run(a),
+        Command::Design(a) => cli::design::run(a),
     }
 }
