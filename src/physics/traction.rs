@@ -252,10 +252,9 @@ impl EdgeMap {
             return EdgeMap::IDENTITY;
         };
         let scale = s.p0 * c_edge * len;
-        let u_star = p_star / scale;
-        if !(u_star > 0.0 && u_star < 1.0) {
-            return EdgeMap::IDENTITY;
-        }
+        // Clamped rather than switched off when the ring lies past the ray's end, so the
+        // map (and the discrete error) moves continuously from ray to ray.
+        let u_star = (p_star / scale).clamp(0.0, 1.0);
         EdgeMap::sinh(u_star, (WIDTH_FACTOR / (scale * dq_dp)).clamp(1e-9, 1.0))
     }
 
@@ -344,6 +343,9 @@ fn pole_zone_radius(lub: &Lubricant, s: &ContactState, p_pole: f64, speed_per_rh
 /// Pole zones smaller than this fraction of the ray are left to the edge-graded panel.
 pub const POLE_ZONE_MIN: f64 = 1e-4;
 
+/// Angular grading width of the inside rule, in units of sqrt(2(1 − |P|)).
+pub const ANGLE_WIDTH: f64 = 3.0;
+
 fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
     let mut acc = Traction::default();
     let p2 = up * up + vp * vp;
@@ -354,7 +356,10 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
     // graded towards φ_n where ρ_max(φ) ≈ (1 − |P|) + δ²/2 varies on the scale sqrt(2(1 − |P|)).
     let phi_n = vp.atan2(up);
     let pm = p2.sqrt();
-    let amap = EdgeMap::sinh(0.0, ((2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    let amap = EdgeMap::sinh(0.0, (ANGLE_WIDTH * (2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    // The pole-zone panel is switched on per state (not per ray, which would put a kink in
+    // the angular integrand): on when the largest zone, at the slowest direction, matters.
+    let zone_on = pole_zone_radius(lub, s, p_pole, speed_scale * s.a.min(s.b)) > POLE_ZONE_MIN;
     for side in [-1.0f64, 1.0] {
         for (&ta, &wa) in rule.half_angle_x.iter().zip(&rule.half_angle_w) {
             let (ua, dua) = amap.map(ta);
@@ -371,8 +376,9 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
             let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
             let mut sums = (0.0, 0.0);
             let mut u_len = 1.0;
-            if rho_zone > POLE_ZONE_MIN * rho_max {
-                let rho_a = (8.0 * rho_zone).min(0.5 * rho_max);
+            if zone_on {
+                // A smooth min(8 ρ_zone, ρ_max / 2), so the panel moves smoothly with φ.
+                let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
                 u_len = (1.0 - rho_a / rho_max).sqrt();
                 let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
                     let rho = rho_a * t;
