@@ -26,7 +26,7 @@
 //! Errors are measured relative to the traction capacity ∫τ_L dA ([`traction_capacity`]);
 //! the README gives the measured table.
 
-use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, shear_stress};
+use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, Rheology};
 use crate::design::Lubricant;
 use std::f64::consts::PI;
 
@@ -294,11 +294,13 @@ fn pole_ray_sums(
     speed_per_rho: f64,
     nodes: impl Iterator<Item = (f64, f64, f64)>,
 ) -> (f64, f64) {
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     let mut s0 = 0.0;
     let mut s1 = 0.0;
     for (rho, wd, root) in nodes {
         let p = s.p0 * root;
-        let tau = shear_stress(lub, p, speed_per_rho * rho, s.film);
+        let tau = rh.shear_stress(p, speed_per_rho * rho, inv_h);
         let f = wd * rho * tau;
         s0 += f;
         s1 += f * rho;
@@ -455,6 +457,8 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     let n_psi = rule.n_angle;
     let wpsi = 2.0 * PI / n_psi as f64;
     let (a, b, w) = (s.a, s.b, s.omega_spin);
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     for j in 0..n_psi {
         let psi = wpsi * (j as f64 + 0.5);
         let (sps, cps) = psi.sin_cos();
@@ -473,7 +477,7 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
             if speed == 0.0 {
                 continue;
             }
-            let tau = shear_stress(lub, s.p0 * root, speed, s.film);
+            let tau = rh.shear_stress(s.p0 * root, speed, inv_h);
             // du dv = r dr dψ, dr = −(π/2) sin(πu/2) du
             let f = wpsi * 0.5 * PI * wt * du * r * root * tau / speed;
             acc.fx += f * vx;
@@ -516,7 +520,7 @@ pub fn traction_tensor_rule(lub: &Lubricant, s: &ContactState, n_r: usize, n_psi
                 continue;
             }
             let p = s.p0 * (1.0 - r * r).max(0.0).sqrt();
-            let tau = shear_stress(lub, p, speed, s.film);
+            let tau = super::lubricant::shear_stress(lub, p, speed, s.film);
             let f = wpsi * wt * r * tau / speed;
             acc.fx += f * vx;
             acc.fy += f * vy;
