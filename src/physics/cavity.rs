@@ -184,7 +184,7 @@ impl Default for SolverConfig {
     fn default() -> Self {
         SolverConfig {
             rule: Rule::default(),
-            rtol: 1e-13,
+            rtol: 1e-11,
             max_iter: 80,
         }
     }
@@ -402,11 +402,14 @@ fn solve_with_geometry(
         let tr = traction(lub, &st, rule);
         (st, tr)
     };
-    let f_in = |s: f64| {
-        let (_, tr) = input_eval(s);
+    // The last evaluation is kept: the root finder returns the point it evaluated last.
+    let mut last_in = (f64::NAN, None);
+    let mut f_in = |s: f64| {
+        let (st, tr) = input_eval(s);
+        last_in = (s, Some((st, tr)));
         y_e * tr.fx + tr.mz * zex - target
     };
-    let (lo, hi) = match bracket(f_in, S_MIN, S_MAX, &mut evals) {
+    let (lo, hi) = match bracket(&mut f_in, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
             res.status = e.status();
@@ -414,10 +417,15 @@ fn solve_with_geometry(
             return res;
         }
     };
-    let (s_in, _, it, ok_in) = anderson_bjorck(f_in, lo, hi, cfg.rtol * target, cfg.max_iter);
+    let (s_in, _, it, ok_in) = anderson_bjorck(&mut f_in, lo, hi, cfg.rtol * target, cfg.max_iter);
     evals += it;
-    let (st_e, tr_e) = input_eval(s_in);
-    evals += 1;
+    let (st_e, tr_e) = match last_in {
+        (s, Some(v)) if s == s_in => v,
+        _ => {
+            evals += 1;
+            input_eval(s_in)
+        }
+    };
     let omega_r = roller_speed(geo, omega_e, s_in);
 
     // 2. Roller balance about n.
@@ -428,12 +436,14 @@ fn solve_with_geometry(
         let tr = traction(lub, &st, rule);
         (st, tr)
     };
-    let g_out = |s: f64| {
-        let (_, tr) = output_eval(s);
+    let mut last_out = (f64::NAN, None);
+    let mut g_out = |s: f64| {
+        let (st, tr) = output_eval(s);
+        last_out = (s, Some((st, tr)));
         geo.r_r * (tr.fx * cphi_s + tr.fy * sphi_s) + h_over_r * tr.mz - drive
     };
     let scale = geo.r_r * (tr_e.fx.abs() + tr_e.fy.abs()) + h_over_r * tr_e.mz.abs() + t_bl;
-    let (lo, hi) = match bracket(g_out, S_MIN, S_MAX, &mut evals) {
+    let (lo, hi) = match bracket(&mut g_out, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
             res.status = e.status();
@@ -441,10 +451,15 @@ fn solve_with_geometry(
             return res;
         }
     };
-    let (s_out, _, it, ok_out) = anderson_bjorck(g_out, lo, hi, cfg.rtol * scale, cfg.max_iter);
+    let (s_out, _, it, ok_out) = anderson_bjorck(&mut g_out, lo, hi, cfg.rtol * scale, cfg.max_iter);
     evals += it;
-    let (st_s, tr_s) = output_eval(s_out);
-    evals += 1;
+    let (st_s, tr_s) = match last_out {
+        (s, Some(v)) if s == s_out => v,
+        _ => {
+            evals += 1;
+            output_eval(s_out)
+        }
+    };
     let omega_s = output_speed(geo, omega_r, s_out);
 
     // Outputs.
