@@ -26,7 +26,7 @@
 //! Errors are measured relative to the traction capacity ∫τ_L dA ([`traction_capacity`]);
 //! the README gives the measured table.
 
-use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, shear_stress};
+use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, Rheology};
 use crate::design::Lubricant;
 use std::f64::consts::PI;
 
@@ -252,10 +252,9 @@ impl EdgeMap {
             return EdgeMap::IDENTITY;
         };
         let scale = s.p0 * c_edge * len;
-        let u_star = p_star / scale;
-        if !(u_star > 0.0 && u_star < 1.0) {
-            return EdgeMap::IDENTITY;
-        }
+        // Clamped rather than switched off when the ring lies past the ray's end, so the
+        // map (and the discrete error) moves continuously from ray to ray.
+        let u_star = (p_star / scale).clamp(0.0, 1.0);
         EdgeMap::sinh(u_star, (WIDTH_FACTOR / (scale * dq_dp)).clamp(1e-9, 1.0))
     }
 
@@ -295,11 +294,13 @@ fn pole_ray_sums(
     speed_per_rho: f64,
     nodes: impl Iterator<Item = (f64, f64, f64)>,
 ) -> (f64, f64) {
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     let mut s0 = 0.0;
     let mut s1 = 0.0;
     for (rho, wd, root) in nodes {
         let p = s.p0 * root;
-        let tau = shear_stress(lub, p, speed_per_rho * rho, s.film);
+        let tau = rh.shear_stress(p, speed_per_rho * rho, inv_h);
         let f = wd * rho * tau;
         s0 += f;
         s1 += f * rho;
@@ -344,6 +345,9 @@ fn pole_zone_radius(lub: &Lubricant, s: &ContactState, p_pole: f64, speed_per_rh
 /// Pole zones smaller than this fraction of the ray are left to the edge-graded panel.
 pub const POLE_ZONE_MIN: f64 = 1e-4;
 
+/// Angular grading width of the inside rule, in units of sqrt(2(1 − |P|)).
+pub const ANGLE_WIDTH: f64 = 3.0;
+
 fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
     let mut acc = Traction::default();
     let p2 = up * up + vp * vp;
@@ -354,7 +358,10 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
     // graded towards φ_n where ρ_max(φ) ≈ (1 − |P|) + δ²/2 varies on the scale sqrt(2(1 − |P|)).
     let phi_n = vp.atan2(up);
     let pm = p2.sqrt();
-    let amap = EdgeMap::sinh(0.0, ((2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    let amap = EdgeMap::sinh(0.0, (ANGLE_WIDTH * (2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    // The pole-zone panel is switched on per state (not per ray, which would put a kink in
+    // the angular integrand): on when the largest zone, at the slowest direction, matters.
+    let zone_on = pole_zone_radius(lub, s, p_pole, speed_scale * s.a.min(s.b)) > POLE_ZONE_MIN;
     for side in [-1.0f64, 1.0] {
         for (&ta, &wa) in rule.half_angle_x.iter().zip(&rule.half_angle_w) {
             let (ua, dua) = amap.map(ta);
@@ -371,8 +378,9 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
             let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
             let mut sums = (0.0, 0.0);
             let mut u_len = 1.0;
-            if rho_zone > POLE_ZONE_MIN * rho_max {
-                let rho_a = (8.0 * rho_zone).min(0.5 * rho_max);
+            if zone_on {
+                // A smooth min(8 ρ_zone, ρ_max / 2), so the panel moves smoothly with φ.
+                let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
                 u_len = (1.0 - rho_a / rho_max).sqrt();
                 let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
                     let rho = rho_a * t;
@@ -449,6 +457,8 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     let n_psi = rule.n_angle;
     let wpsi = 2.0 * PI / n_psi as f64;
     let (a, b, w) = (s.a, s.b, s.omega_spin);
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     for j in 0..n_psi {
         let psi = wpsi * (j as f64 + 0.5);
         let (sps, cps) = psi.sin_cos();
@@ -467,7 +477,7 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
             if speed == 0.0 {
                 continue;
             }
-            let tau = shear_stress(lub, s.p0 * root, speed, s.film);
+            let tau = rh.shear_stress(s.p0 * root, speed, inv_h);
             // du dv = r dr dψ, dr = −(π/2) sin(πu/2) du
             let f = wpsi * 0.5 * PI * wt * du * r * root * tau / speed;
             acc.fx += f * vx;
@@ -510,7 +520,7 @@ pub fn traction_tensor_rule(lub: &Lubricant, s: &ContactState, n_r: usize, n_psi
                 continue;
             }
             let p = s.p0 * (1.0 - r * r).max(0.0).sqrt();
-            let tau = shear_stress(lub, p, speed, s.film);
+            let tau = super::lubricant::shear_stress(lub, p, speed, s.film);
             let f = wpsi * wt * r * tau / speed;
             acc.fx += f * vx;
             acc.fy += f * vy;
