@@ -26,7 +26,7 @@ lubricant = ["table3", "mineral_oil_100c"]
 placement = ["none", "p4_wheels"]
 [grid]
 theta_deg = [-20.0, 0.0, 20.0, 40.0]   # 40 deg is past the tilt limit: infeasible_geometry
-input_torque = [0.0, 30.0]             # 0: no_load without preload
+input_torque = [0.0, 30.0]             # 0: no_load
 input_speed_rpm = [2000.0]
 "#;
 
