@@ -30,7 +30,6 @@
 //! ```
 
 use crate::design::{self, Design, FieldRange, Lubricant, RollerRollingRadius};
-use std::borrow::Cow;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use toml::de::{DeTable, DeValue};
@@ -1246,7 +1245,7 @@ impl SweepSpec {
             .axes
             .iter()
             .map(|a| match &a.values {
-                Values::Num(v) => format!("{} : {} values {:?}", a.key, v.len(), Cow::<[f64]>::Borrowed(v)),
+                Values::Num(v) => format!("{} : {} values {:?}", a.key, v.len(), v),
                 Values::Label(v) => format!("{} : {} values {:?}", a.key, v.len(), v),
             })
             .collect();
