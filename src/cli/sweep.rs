@@ -19,7 +19,7 @@ use tcvt::sweep::{self, Layout, Progress, RunOptions, Shard, SweepError, SweepSp
 map summaries), maps/chunk=NNNNNN/part-0.parquet (one row per design × operating point), \
 designs/chunk=NNNNNN/part-0.parquet (per-chunk design rows), sweep.json (layout). Every \
 column carries its SI unit in the Parquet field metadata (key `unit`) and in the file key \
-`units`. Ctrl-C stops after the current chunk and leaves only complete files."
+`units`. Ctrl-C (or SIGTERM) stops at the next solver slice, drops the unfinished chunk and leaves only complete files (exit status 130); --resume finishes the sweep."
 )]
 pub struct SweepArgs {
     /// Sweep file (TOML). Without one: the built-in default (the paper's three motor
