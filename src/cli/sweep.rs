@@ -152,15 +152,20 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let mut last_line = Instant::now() - Duration::from_secs(10);
     let mut report = |p: &Progress| {
         let secs = p.elapsed.as_secs_f64().max(1e-9);
-        let rate = p.designs_run as f64 / secs;
-        let left = p.designs_total - p.designs_run - p.designs_skipped;
-        let eta = if rate > 0.0 { left as f64 / rate } else { f64::NAN };
+        let run = p.designs_run as f64 + p.designs_in_flight;
+        let rate = run / secs;
+        let left = (p.designs_total - p.designs_skipped) as f64 - run;
+        let eta = if rate > 0.0 {
+            left.max(0.0) / rate
+        } else {
+            f64::NAN
+        };
         let done = p.chunks_done == p.chunks_total;
         let line = format!(
-            "chunk {}/{}  designs {}/{}{}  {:.1} designs/s  ETA {}",
+            "chunk {}/{}  designs {:.0}/{}{}  {:.1} designs/s  ETA {}",
             p.chunks_done,
             p.chunks_total,
-            p.designs_run + p.designs_skipped,
+            run + p.designs_skipped as f64,
             p.designs_total,
             if p.designs_skipped > 0 {
                 format!(" ({} resumed)", p.designs_skipped)

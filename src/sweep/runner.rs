@@ -167,7 +167,8 @@ fn tmp_of(p: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// Progress after each chunk (written or skipped).
+/// Progress after each chunk (written or skipped), and within a chunk after each solver
+/// call.
 #[derive(Debug, Clone, Copy)]
 pub struct Progress {
     pub chunks_done: u64,
@@ -178,6 +179,8 @@ pub struct Progress {
     pub designs_skipped: u64,
     /// Designs this shard owns.
     pub designs_total: u64,
+    /// Fraction of the chunk in flight solved so far, in designs (0 between chunks).
+    pub designs_in_flight: f64,
     pub elapsed: Duration,
 }
 
@@ -355,6 +358,7 @@ pub fn run(
         designs_run: 0,
         designs_skipped: 0,
         designs_total,
+        designs_in_flight: 0.0,
         elapsed: Duration::ZERO,
     };
     for c in owned() {
@@ -380,7 +384,13 @@ pub fn run(
                 &designs_meta,
                 stop,
                 &mut sum,
+                &mut |fraction| {
+                    progress.designs_in_flight = fraction * n as f64;
+                    progress.elapsed = t0.elapsed();
+                    on_progress(&progress);
+                },
             )?;
+            progress.designs_in_flight = 0.0;
             sum.chunks_written += 1;
             sum.designs_run += n;
             progress.designs_run += n;
@@ -410,6 +420,7 @@ fn run_chunk(
     designs_meta: &[(String, String)],
     stop: &AtomicBool,
     sum: &mut RunSummary,
+    on_slice: &mut dyn FnMut(f64),
 ) -> Result<(), SweepError> {
     let tg = Instant::now();
     let gens: Vec<Generated> = range.map(|i| spec.design(i)).collect();
@@ -468,6 +479,9 @@ fn run_chunk(
             });
         }
         results.extend(solver.solve(&cavities, part)?);
+        if results.len() < jobs.len() {
+            on_slice(results.len() as f64 / jobs.len() as f64);
+        }
     }
     sum.solve += ts.elapsed();
     sum.solves += jobs.len() as u64;
