@@ -5,19 +5,12 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughpu
 use std::hint::black_box;
 use tcvt::batch::{solve_cpu, solve_cpu_serial, Job};
 use tcvt::design::{Design, Lubricant};
-use tcvt::physics::traction::{traction, ContactState, Rule};
+use tcvt::physics::traction::{traction, with_pole_at, ContactState, Rule};
 use tcvt::physics::{OperatingPoint, SolverConfig};
 
 fn state() -> ContactState {
-    ContactState {
-        a: 0.9e-3,
-        b: 2.8e-3,
-        p0: 2.0e9,
-        film: 3.5e-7,
-        v_slip: 0.4 * 65.0 * 2.8e-3 * 0.8,
-        v_side: -0.4 * 65.0 * 0.9e-3 * 0.3,
-        omega_spin: 65.0,
-    }
+    // The pole inside, at |P| = 0.4: normal operation.
+    with_pole_at(&ContactState::example(), 0.4, 1.2)
 }
 
 fn jobs(n: usize) -> Vec<Job> {

@@ -3,40 +3,23 @@
 
 use tcvt::design::Lubricant;
 use tcvt::physics::traction::{
-    classify, traction, traction_capacity, traction_reference, traction_tensor_rule, ContactState, Rule,
-    RuleKind, Traction,
+    classify, relative_error, traction, traction_capacity, traction_reference, traction_tensor_rule,
+    with_pole_at, ContactState, Rule, RuleKind, Traction,
 };
 
-/// Error relative to the traction capacity ∫τ_L dA (forces) and capacity·b (moment).
+/// Error relative to the traction capacity ∫τ_L dA (forces) and capacity·max(a, b) (moment).
 fn rel_err(t: &Traction, r: &Traction, s: &ContactState) -> f64 {
-    let cap = traction_capacity(&Lubricant::table3(), s);
-    let ef = ((t.fx - r.fx).powi(2) + (t.fy - r.fy).powi(2)).sqrt() / cap;
-    let em = (t.mz - r.mz).abs() / (cap * s.a.max(s.b));
-    ef.max(em)
+    relative_error(&Lubricant::table3(), t, r, s)
 }
 
 /// Contact states of Table 3 at 2 GPa with the pole at |P| and angle `ang` in the
 /// unit-disk coordinates.
 fn states(radii: &[f64]) -> Vec<ContactState> {
-    let base = ContactState {
-        a: 0.9e-3,
-        b: 2.8e-3,
-        p0: 2.0e9,
-        film: 3.5e-7,
-        v_slip: 0.0,
-        v_side: 0.0,
-        omega_spin: 65.0,
-    };
+    let base = ContactState::example();
     let mut out = vec![];
     for &pr in radii {
         for &ang in &[0.3f64, 1.4, 2.5, -2.0] {
-            let (up, vp) = (pr * ang.cos(), pr * ang.sin());
-            let w = base.omega_spin;
-            out.push(ContactState {
-                v_slip: vp * w * base.b,
-                v_side: -up * w * base.a,
-                ..base
-            });
+            out.push(with_pole_at(&base, pr, ang));
         }
     }
     out

@@ -52,6 +52,22 @@ pub struct ContactState {
     pub omega_spin: f64,
 }
 
+impl ContactState {
+    /// A Table 3 contact near 2 GPa (a = 0.9 mm, b = 2.8 mm, H = 0.35 µm, ω_spin = 65 rad/s)
+    /// with the pole at the centre: the base of the convergence tests, table and benches.
+    pub fn example() -> ContactState {
+        ContactState {
+            a: 0.9e-3,
+            b: 2.8e-3,
+            p0: 2.0e9,
+            film: 3.5e-7,
+            v_slip: 0.0,
+            v_side: 0.0,
+            omega_spin: 65.0,
+        }
+    }
+}
+
 /// Forces and spin moment on the driven body, in the contact frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Traction {
@@ -492,6 +508,27 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
 /// whole film sheared at its limit in one direction. The scale of traction errors.
 pub fn traction_capacity(lub: &Lubricant, s: &ContactState) -> f64 {
     PI * s.a * s.b * (lub.tau_l0 + 2.0 / 3.0 * lub.zeta * s.p0)
+}
+
+/// Error of `t` against a reference `r`, relative to the traction capacity (forces) and
+/// capacity·max(a, b) (spin moment); the measure the convergence tests and README use.
+pub fn relative_error(lub: &Lubricant, t: &Traction, r: &Traction, s: &ContactState) -> f64 {
+    let cap = traction_capacity(lub, s);
+    let ef = ((t.fx - r.fx).powi(2) + (t.fy - r.fy).powi(2)).sqrt() / cap;
+    let em = (t.mz - r.mz).abs() / (cap * s.a.max(s.b));
+    ef.max(em)
+}
+
+/// Copies of `base` with the spin pole moved to unit-disk radius `radius` at angle `angle`
+/// (radians from the rolling axis), keeping ω_spin: the states of the convergence tests.
+pub fn with_pole_at(base: &ContactState, radius: f64, angle: f64) -> ContactState {
+    let (up, vp) = (radius * angle.cos(), radius * angle.sin());
+    let w = base.omega_spin;
+    ContactState {
+        v_slip: vp * w * base.b,
+        v_side: -up * w * base.a,
+        ..*base
+    }
 }
 
 /// A converged reference for tests and error estimates: the same rule family at
