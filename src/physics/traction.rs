@@ -294,9 +294,12 @@ impl EdgeMap {
             return (t, 1.0);
         }
         let arg = self.mu * (2.0 * t - 1.0) - self.eta;
+        // sinh and cosh from one exp.
+        let e = arg.exp();
+        let inv = 1.0 / e;
         (
-            (self.u_star + self.w * arg.sinh()).clamp(0.0, 1.0),
-            2.0 * self.w * self.mu * arg.cosh(),
+            (self.u_star + 0.5 * self.w * (e - inv)).clamp(0.0, 1.0),
+            self.w * self.mu * (e + inv),
         )
     }
 }
