@@ -7,7 +7,7 @@
 //!    r_R (F·t)_E + (h/R) M_E − r_R (F·t)_S − (h/R) M_S − T_BL = 0, with t the roller's
 //!    rolling direction; a 1-D equation in s_out once s_in is known.
 //!
-//! Both are solved by a bracketed Anderson-Björck iteration. Statuses, never NaN:
+//! Both are solved by a bracketed Anderson-Björck iteration, the bracket grown from a guess. Statuses, never NaN:
 //! `infeasible_geometry`, `no_load`, `gross_slip`, `not_converged`, `ok`.
 
 use super::cam::{bearing_loss_torque, normal_loads};
@@ -282,52 +282,57 @@ impl BracketError {
 
 type Bracket = ((f64, f64), (f64, f64));
 
-/// Grow a bracket of an increasing `f` from s = 0 outward, by steps growing ×4 from 1e-4:
-/// returns ((lo, f_lo), (hi, f_hi)) with f_lo < 0 ≤ f_hi.
+/// Grow a bracket of an increasing `f` from a first guess, the distance from it doubling
+/// at each step (up when f(guess) < 0, down otherwise): returns ((lo, f_lo), (hi, f_hi))
+/// with f_lo < 0 ≤ f_hi, within [s_min, s_max].
 fn bracket(
     mut f: impl FnMut(f64) -> f64,
+    guess: f64,
     s_min: f64,
     s_max: f64,
     evals: &mut u32,
 ) -> Result<Bracket, BracketError> {
-    let f0 = f(0.0);
+    let g = guess.clamp(s_min, s_max);
+    let fg = f(g);
     *evals += 1;
-    if f0 >= 0.0 {
-        // Walk down towards s_min.
-        let (mut hi, mut f_hi) = (0.0, f0);
-        let mut step: f64 = 1e-4;
+    let mut step = g.abs().max(1e-4);
+    if fg < 0.0 {
+        let (mut lo, mut f_lo) = (g, fg);
         loop {
-            let s = (-step).max(s_min);
+            let s = (lo + step).min(s_max);
             let fs = f(s);
             *evals += 1;
-            if fs < 0.0 {
-                return Ok(((s, fs), (hi, f_hi)));
+            if fs >= 0.0 {
+                return Ok(((lo, f_lo), (s, fs)));
             }
-            if s <= s_min {
-                return Err(BracketError::TooLow);
+            if s >= s_max {
+                return Err(BracketError::TooHigh);
             }
-            hi = s;
-            f_hi = fs;
-            step *= 4.0;
+            lo = s;
+            f_lo = fs;
+            step *= 2.0;
         }
     }
-    let (mut lo, mut f_lo) = (0.0, f0);
-    let mut step: f64 = 1e-4;
+    let (mut hi, mut f_hi) = (g, fg);
+    step *= 0.5;
     loop {
-        let s = step.min(s_max);
+        let s = (hi - step).max(s_min);
         let fs = f(s);
         *evals += 1;
-        if fs >= 0.0 {
-            return Ok(((lo, f_lo), (s, fs)));
+        if fs < 0.0 {
+            return Ok(((s, fs), (hi, f_hi)));
         }
-        if s >= s_max {
-            return Err(BracketError::TooHigh);
+        if s <= s_min {
+            return Err(BracketError::TooLow);
         }
-        lo = s;
-        f_lo = fs;
-        step *= 4.0;
+        hi = s;
+        f_hi = fs;
+        step *= 2.0;
     }
 }
+
+/// First guess of a speed slip: a typical EHD operating slip.
+const SLIP_GUESS: f64 = 5e-3;
 
 /// Largest speed slip considered: the roller (or output disk) at rest.
 const S_MAX: f64 = 1.0;
@@ -409,7 +414,7 @@ fn solve_with_geometry(
         last_in = (s, Some((st, tr)));
         y_e * tr.fx + tr.mz * zex - target
     };
-    let (lo, hi) = match bracket(&mut f_in, S_MIN, S_MAX, &mut evals) {
+    let (lo, hi) = match bracket(&mut f_in, SLIP_GUESS, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
             res.status = e.status();
@@ -443,7 +448,13 @@ fn solve_with_geometry(
         geo.r_r * (tr.fx * cphi_s + tr.fy * sphi_s) + h_over_r * tr.mz - drive
     };
     let scale = geo.r_r * (tr_e.fx.abs() + tr_e.fy.abs()) + h_over_r * tr_e.mz.abs() + t_bl;
-    let (lo, hi) = match bracket(&mut g_out, S_MIN, S_MAX, &mut evals) {
+    // Both contacts carry about the same traction: the input slip is the output's best guess.
+    let guess_out = if s_in > 1e-4 && s_in < 0.5 {
+        s_in
+    } else {
+        SLIP_GUESS
+    };
+    let (lo, hi) = match bracket(&mut g_out, guess_out, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
             res.status = e.status();
