@@ -8,6 +8,7 @@ pub mod batch;
 pub mod design;
 pub mod output;
 pub mod physics;
+pub mod vehicle;
 
 pub use design::Design;
 pub use physics::{CavityResult, OperatingPoint, Status};

@@ -23,11 +23,14 @@ struct Cli {
 enum Command {
     /// Solve one cavity operating point (CPU reference, f64).
     Point(cli::point::PointArgs),
+    /// Simulate a hybrid launch (paper section 4): time series, summary, figures.
+    Accel(cli::accel::AccelArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Point(a) => cli::point::run(a),
+        Command::Accel(a) => cli::accel::run(a),
     }
 }

@@ -1,3 +1,4 @@
 //! The command line's verbs, one module each. `anyhow` lives here and in main.rs only.
 
+pub mod accel;
 pub mod point;

@@ -1,0 +1,149 @@
+//! The induction motor of the paper's sections 3-4 and where it sits in the chain.
+
+use serde::{Deserialize, Serialize};
+
+/// Induction motor: constant torque P/ω_base up to ω_base = ω_max/λ, constant power P up to
+/// ω_max, zero above (Fig. 4; Ehsani et al. 2005).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motor {
+    /// Maximum power P [W].
+    pub max_power: f64,
+    /// Maximum speed [rpm].
+    pub max_speed_rpm: f64,
+    /// Speed ratio λ = ω_max / ω_base [-].
+    pub speed_ratio: f64,
+}
+
+impl Motor {
+    /// ω_max [rad/s].
+    pub fn max_speed(&self) -> f64 {
+        rpm_to_rad_s(self.max_speed_rpm)
+    }
+
+    /// ω_base = ω_max / λ [rad/s].
+    pub fn base_speed(&self) -> f64 {
+        self.max_speed() / self.speed_ratio
+    }
+
+    /// Largest torque [N·m] the motor gives at shaft speed `omega` [rad/s] (≥ 0).
+    pub fn available_torque(&self, omega: f64) -> f64 {
+        let w = omega.abs();
+        let wb = self.base_speed();
+        if w <= wb {
+            self.max_power / wb
+        } else if w <= self.max_speed() {
+            self.max_power / w
+        } else {
+            0.0
+        }
+    }
+}
+
+/// rpm → rad/s.
+pub fn rpm_to_rad_s(rpm: f64) -> f64 {
+    rpm * std::f64::consts::PI / 30.0
+}
+
+/// rad/s → rpm.
+pub fn rad_s_to_rpm(w: f64) -> f64 {
+    w * 30.0 / std::f64::consts::PI
+}
+
+/// Which shaft of Table 1 the motor turns with (MODEL.md names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// No motor: the conventional vehicle (the paper's case a).
+    #[default]
+    None,
+    /// On the engine crank, ω_2.
+    P1Engine,
+    /// On the CVT input, ω_3.
+    P2CvtInput,
+    /// On the driveshaft, ω_6 (the paper's case c).
+    P3Driveshaft,
+    /// On the wheel shaft, ω_8 (the paper's case b).
+    P4Wheels,
+}
+
+impl Placement {
+    pub const ALL: [Placement; 5] = [
+        Placement::None,
+        Placement::P1Engine,
+        Placement::P2CvtInput,
+        Placement::P3Driveshaft,
+        Placement::P4Wheels,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Placement::None => "none",
+            Placement::P1Engine => "p1_engine",
+            Placement::P2CvtInput => "p2_cvt_input",
+            Placement::P3Driveshaft => "p3_driveshaft",
+            Placement::P4Wheels => "p4_wheels",
+        }
+    }
+
+    /// Table 1 shaft number the motor turns with (0 for none).
+    pub fn shaft(self) -> u8 {
+        match self {
+            Placement::None => 0,
+            Placement::P1Engine => 2,
+            Placement::P2CvtInput => 3,
+            Placement::P3Driveshaft => 6,
+            Placement::P4Wheels => 8,
+        }
+    }
+}
+
+impl std::fmt::Display for Placement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Placement {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Placement::ALL
+            .into_iter()
+            .find(|p| p.as_str() == s)
+            .ok_or_else(|| {
+                format!(
+                    "unknown motor placement {s:?}: allowed values are none, p1_engine (ω_2), \
+                     p2_cvt_input (ω_3), p3_driveshaft (ω_6), p4_wheels (ω_8)"
+                )
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn torque_curve_of_the_paper_motor() {
+        let m = Motor {
+            max_power: 14400.0,
+            max_speed_rpm: 900.0,
+            speed_ratio: 4.0,
+        };
+        let wb = rpm_to_rad_s(225.0);
+        assert!((m.available_torque(0.0) - 14400.0 / wb).abs() < 1e-9);
+        assert!((m.available_torque(wb) - 14400.0 / wb).abs() < 1e-9);
+        let w = rpm_to_rad_s(600.0);
+        assert!((m.available_torque(w) * w - 14400.0).abs() < 1e-9);
+        assert_eq!(m.available_torque(rpm_to_rad_s(900.1)), 0.0);
+    }
+
+    #[test]
+    fn placement_names_round_trip_and_unknown_is_clear() {
+        for p in Placement::ALL {
+            assert_eq!(p.as_str().parse::<Placement>().unwrap(), p);
+        }
+        let e = "p5_trunk".parse::<Placement>().unwrap_err();
+        assert!(e.contains("p5_trunk") && e.contains("p4_wheels"), "{e}");
+    }
+}
