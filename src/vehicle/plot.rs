@@ -109,6 +109,7 @@ fn engine_map<DB: DrawingBackend>(
         let mut ch = ChartBuilder::on(panel)
             .caption(format!("Engine incidence: {}", c.label), ("sans-serif", 20))
             .margin(10)
+            .margin_right(30)
             .x_label_area_size(45)
             .y_label_area_size(60)
             .build_cartesian_2d(0.0..rpm_max, 0.0..t_max)
@@ -203,6 +204,7 @@ fn panels<DB: DrawingBackend>(
         let pad = 0.05 * (hi - lo);
         let mut ch = ChartBuilder::on(area)
             .margin(6)
+            .margin_right(30)
             .x_label_area_size(if k + 1 == ys.len() { 40 } else { 20 })
             .y_label_area_size(70)
             .build_cartesian_2d(0.0..x_max, (lo - if lo < 0.0 { pad } else { 0.0 })..(hi + pad))
