@@ -1,4 +1,5 @@
 //! The command line's verbs, one module each. `anyhow` lives here and in main.rs only.
 
 pub mod accel;
+pub mod design;
 pub mod point;
