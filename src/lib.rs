@@ -9,6 +9,7 @@ pub mod design;
 pub mod output;
 pub mod physics;
 pub mod sweep;
+pub mod vehicle;
 
 pub use design::Design;
 pub use physics::{CavityResult, OperatingPoint, Status};

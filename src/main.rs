@@ -27,6 +27,8 @@ enum Command {
     Design(cli::design::DesignArgs),
     /// Run a design-space sweep (TOML file, or the built-in default) into Parquet tables.
     Sweep(cli::sweep::SweepArgs),
+    /// Simulate a hybrid launch (paper section 4): time series, summary, figures.
+    Accel(cli::accel::AccelArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -46,5 +48,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Point(a) => cli::point::run(a),
         Command::Design(a) => cli::design::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
+        Command::Accel(a) => cli::accel::run(a),
     }
 }
