@@ -6,6 +6,7 @@
 
 pub mod batch;
 pub mod design;
+pub mod gpu;
 pub mod output;
 pub mod physics;
 

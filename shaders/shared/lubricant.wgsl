@@ -1,0 +1,36 @@
+// Traction fluid in f32, mirror of physics::lubricant. Roelands in log form; the only exp
+// taken of a log-viscosity is guarded (ln_x ≤ 4 in shear_stress, ≤ 80 in viscosity_guarded).
+
+fn limiting_shear_stress(d: DesignGpu, p: f32) -> f32 {
+    return d.tau_l0 + d.zeta * p;
+}
+
+// ln η = ln η∞ + (1 + p/cp)^z1 · ln(η0/η∞)
+fn ln_viscosity(d: DesignGpu, p: f32) -> f32 {
+    return d.ln_eta_inf + pow(1.0 + p / d.cp, d.z1) * d.ln_eta_ratio;
+}
+
+// η with the exp overflow guarded (f32 max ≈ 3.4e38 = e^88.7).
+fn viscosity_guarded(d: DesignGpu, p: f32) -> f32 {
+    return exp(min(ln_viscosity(d, p), 80.0));
+}
+
+fn film_thickness(d: DesignGpu, vf: f32, rx: f32, q: f32, e_prime: f32, k: f32) -> f32 {
+    let u = abs(vf) * d.eta0 / (e_prime * rx);
+    let g = e_prime * d.pressure_viscosity;
+    let w = q / (e_prime * rx * rx);
+    return 2.69 * rx * pow(u, 0.67) * pow(g, 0.53) * pow(w, -0.067) * (1.0 - 0.61 * exp(-0.73 * k));
+}
+
+// τ = τ_L (1 − exp(−η|V|/(τ_L H))) in log form.
+fn shear_stress(d: DesignGpu, p: f32, v: f32, h: f32) -> f32 {
+    let tau_l = limiting_shear_stress(d, p);
+    if (v <= 0.0 || tau_l <= 0.0) {
+        return 0.0;
+    }
+    let ln_x = ln_viscosity(d, p) + log(v) - log(tau_l * h);
+    if (ln_x > 4.0) {
+        return tau_l;
+    }
+    return -tau_l * expm1_f32(-exp(ln_x));
+}

@@ -1,0 +1,367 @@
+//! `#[repr(C)]` bytemuck mirrors of the WGSL structs. Only 4-byte scalars, with explicit
+//! padding to a multiple of 16 bytes; `tests/shaders_naga.rs` checks every size and field
+//! offset against naga's layout of the WGSL struct of the same name.
+
+use crate::design::{Design, RollerRollingRadius};
+use crate::physics::contact::equivalent_modulus;
+use crate::physics::lubricant::pressure_viscosity_coefficient;
+use crate::physics::{CavityResult, ContactResult, Losses, OperatingPoint, Status};
+
+/// Field names and byte offsets of a mirrored struct, for the layout test.
+pub trait GpuLayout: bytemuck::Pod {
+    /// Name of the WGSL struct.
+    const WGSL_NAME: &'static str;
+    fn field_offsets() -> Vec<(&'static str, usize)>;
+}
+
+macro_rules! gpu_struct {
+    ($(#[$m:meta])* $name:ident { $($(#[$fm:meta])* $f:ident : $t:ty),* $(,)? }) => {
+        $(#[$m])*
+        #[repr(C)]
+        #[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        pub struct $name {
+            $($(#[$fm])* pub $f: $t),*
+        }
+        impl GpuLayout for $name {
+            const WGSL_NAME: &'static str = stringify!($name);
+            fn field_offsets() -> Vec<(&'static str, usize)> {
+                vec![$((stringify!($f), std::mem::offset_of!($name, $f))),*]
+            }
+        }
+    };
+}
+
+gpu_struct!(
+    /// One design flattened to f32, with derived constants computed in f64.
+    DesignGpu {
+        cavity_radius: f32,
+        torus_radius: f32,
+        /// h = R cos γ.
+        h: f32,
+        /// r_R = R sin γ.
+        r_r: f32,
+        roller_profile_radius: f32,
+        /// Eq. 6's roller rolling radius (R or r_R).
+        rolling_roller_radius: f32,
+        theta_limit: f32,
+        e_prime: f32,
+        eta0: f32,
+        ln_eta_inf: f32,
+        ln_eta_ratio: f32,
+        cp: f32,
+        z1: f32,
+        tau_l0: f32,
+        zeta: f32,
+        pressure_viscosity: f32,
+        cam_lead: f32,
+        cam_preload: f32,
+        bearing_coefficient: f32,
+        bearing_exponent: f32,
+        rollers_per_cavity: f32,
+        cos_gamma: f32,
+        _pad0: f32,
+        _pad1: f32,
+    }
+);
+
+gpu_struct!(
+    /// One operating point; `design` indexes the dispatch's design table.
+    JobGpu {
+        design: u32,
+        theta: f32,
+        alpha: f32,
+        beta: f32,
+        input_speed: f32,
+        input_torque: f32,
+        _pad0: u32,
+        _pad1: u32,
+    }
+);
+
+gpu_struct!(
+    /// Per-dispatch parameters (uniform).
+    Params {
+        count: u32,
+        n_angle: u32,
+        n_radial: u32,
+        max_iter: u32,
+        ftol_rel: f32,
+        xtol_rel: f32,
+        _pad0: u32,
+        _pad1: u32,
+    }
+);
+
+gpu_struct!(
+    ContactGeo {
+        height: f32,
+        px: f32,
+        zx: f32,
+        phi: f32,
+        rx: f32,
+        ry: f32,
+        sin_delta: f32,
+        _pad0: f32,
+    }
+);
+
+gpu_struct!(
+    GeometryOut {
+        status: u32,
+        ratio_ideal: f32,
+        g: f32,
+        _pad0: f32,
+        input: ContactGeo,
+        output: ContactGeo,
+    }
+);
+
+gpu_struct!(
+    HertzIn {
+        q: f32,
+        rx: f32,
+        ry: f32,
+        e_prime: f32,
+    }
+);
+
+gpu_struct!(
+    HertzOut {
+        a: f32,
+        b: f32,
+        p0: f32,
+        k: f32,
+    }
+);
+
+gpu_struct!(
+    LubricantIn {
+        design: u32,
+        p: f32,
+        v: f32,
+        h: f32,
+        vf: f32,
+        rx: f32,
+        q: f32,
+        k: f32,
+    }
+);
+
+gpu_struct!(
+    LubricantOut {
+        ln_viscosity: f32,
+        viscosity: f32,
+        limiting_shear_stress: f32,
+        shear_stress: f32,
+        film_thickness: f32,
+        _pad0: f32,
+        _pad1: f32,
+        _pad2: f32,
+    }
+);
+
+gpu_struct!(
+    TractionIn {
+        design: u32,
+        a: f32,
+        b: f32,
+        p0: f32,
+        film: f32,
+        v_slip: f32,
+        v_side: f32,
+        omega_spin: f32,
+    }
+);
+
+gpu_struct!(
+    TractionOut {
+        fx: f32,
+        fy: f32,
+        mz: f32,
+        /// 0 rest, 1 inside, 2 outside, 3 far.
+        kind: u32,
+    }
+);
+
+gpu_struct!(
+    ContactOut {
+        normal_load: f32,
+        a: f32,
+        b: f32,
+        p0: f32,
+        film_thickness: f32,
+        spin_pole_r: f32,
+        v_slip: f32,
+        v_side: f32,
+        omega_spin: f32,
+        fx: f32,
+        fy: f32,
+        mz: f32,
+        height: f32,
+        phi: f32,
+        _pad0: f32,
+        _pad1: f32,
+    }
+);
+
+gpu_struct!(
+    CavityOut {
+        status: u32,
+        evaluations: u32,
+        ratio: f32,
+        ratio_ideal: f32,
+        efficiency: f32,
+        cr: f32,
+        slip_in: f32,
+        slip_out: f32,
+        roller_speed: f32,
+        output_speed: f32,
+        input_torque: f32,
+        output_torque: f32,
+        input_power: f32,
+        output_power: f32,
+        loss_slip: f32,
+        loss_side_slip: f32,
+        loss_spin: f32,
+        loss_bearing: f32,
+        _pad0: f32,
+        _pad1: f32,
+        input: ContactOut,
+        output: ContactOut,
+    }
+);
+
+impl DesignGpu {
+    /// Flatten a design; derived constants in f64, then rounded once.
+    pub fn from_design(d: &Design) -> DesignGpu {
+        let g = &d.geometry;
+        let m = &d.material;
+        let l = &d.lubricant;
+        let gamma = d.gamma();
+        let r = g.cavity_radius;
+        let r_r = r * gamma.sin();
+        let rolling = match g.roller_rolling_radius {
+            RollerRollingRadius::Exact => r,
+            RollerRollingRadius::Paper => r_r,
+        };
+        DesignGpu {
+            cavity_radius: r as f32,
+            torus_radius: g.torus_radius as f32,
+            h: (r * gamma.cos()) as f32,
+            r_r: r_r as f32,
+            roller_profile_radius: g.roller_profile_radius as f32,
+            rolling_roller_radius: rolling as f32,
+            theta_limit: d.theta_limit() as f32,
+            e_prime: equivalent_modulus(
+                m.disk_youngs_modulus,
+                m.disk_poisson,
+                m.roller_youngs_modulus,
+                m.roller_poisson,
+            ) as f32,
+            eta0: l.eta0 as f32,
+            ln_eta_inf: l.eta_inf.ln() as f32,
+            ln_eta_ratio: (l.eta0 / l.eta_inf).ln() as f32,
+            cp: l.cp as f32,
+            z1: l.z1 as f32,
+            tau_l0: l.tau_l0 as f32,
+            zeta: l.zeta as f32,
+            pressure_viscosity: pressure_viscosity_coefficient(l) as f32,
+            cam_lead: d.cam.lead as f32,
+            cam_preload: d.cam.preload as f32,
+            bearing_coefficient: d.bearing.coefficient as f32,
+            bearing_exponent: d.bearing.exponent as f32,
+            rollers_per_cavity: d.rollers_per_cavity as f32,
+            cos_gamma: gamma.cos() as f32,
+            _pad0: 0.0,
+            _pad1: 0.0,
+        }
+    }
+}
+
+impl JobGpu {
+    pub fn new(design: u32, op: &OperatingPoint) -> JobGpu {
+        JobGpu {
+            design,
+            theta: op.theta as f32,
+            alpha: op.alpha as f32,
+            beta: op.beta as f32,
+            input_speed: op.input_speed as f32,
+            input_torque: op.input_torque as f32,
+            _pad0: 0,
+            _pad1: 0,
+        }
+    }
+}
+
+impl ContactOut {
+    fn widen(&self) -> ContactResult {
+        ContactResult {
+            normal_load: self.normal_load as f64,
+            a: self.a as f64,
+            b: self.b as f64,
+            p0: self.p0 as f64,
+            film_thickness: self.film_thickness as f64,
+            spin_pole_r: self.spin_pole_r as f64,
+            v_slip: self.v_slip as f64,
+            v_side: self.v_side as f64,
+            omega_spin: self.omega_spin as f64,
+            fx: self.fx as f64,
+            fy: self.fy as f64,
+            mz: self.mz as f64,
+            height: self.height as f64,
+            phi: self.phi as f64,
+        }
+    }
+}
+
+impl CavityOut {
+    /// The f32 result widened to the CPU's result row.
+    pub fn widen(&self) -> CavityResult {
+        CavityResult {
+            status: Status::from_code(self.status),
+            ratio: self.ratio as f64,
+            ratio_ideal: self.ratio_ideal as f64,
+            efficiency: self.efficiency as f64,
+            cr: self.cr as f64,
+            slip_in: self.slip_in as f64,
+            slip_out: self.slip_out as f64,
+            roller_speed: self.roller_speed as f64,
+            output_speed: self.output_speed as f64,
+            input_torque: self.input_torque as f64,
+            output_torque: self.output_torque as f64,
+            input_power: self.input_power as f64,
+            output_power: self.output_power as f64,
+            losses: Losses {
+                slip: self.loss_slip as f64,
+                side_slip: self.loss_side_slip as f64,
+                spin: self.loss_spin as f64,
+                bearing: self.loss_bearing as f64,
+            },
+            input: self.input.widen(),
+            output: self.output.widen(),
+            evaluations: self.evaluations,
+        }
+    }
+}
+
+/// Every mirrored struct: (WGSL name, size, field offsets), for the layout test.
+pub fn all_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    fn one<T: GpuLayout>() -> (&'static str, usize, Vec<(&'static str, usize)>) {
+        (T::WGSL_NAME, std::mem::size_of::<T>(), T::field_offsets())
+    }
+    vec![
+        one::<DesignGpu>(),
+        one::<JobGpu>(),
+        one::<Params>(),
+        one::<ContactGeo>(),
+        one::<GeometryOut>(),
+        one::<HertzIn>(),
+        one::<HertzOut>(),
+        one::<LubricantIn>(),
+        one::<LubricantOut>(),
+        one::<TractionIn>(),
+        one::<TractionOut>(),
+        one::<ContactOut>(),
+        one::<CavityOut>(),
+    ]
+}
