@@ -1,8 +1,39 @@
-// Kernel: the full steady-state solve of one cavity per invocation
-// (mirror of physics::cavity::solve).
+// Kernel: the full steady-state solve of one cavity per invocation, in passes
+// (mirror of physics::cavity::solve): `init_main` once, `step_main` until no job is
+// running (the host reads `running_count` back), then `main` writes the result rows.
 
 @group(0) @binding(2) var<storage, read> inputs: array<JobGpu>;
 @group(0) @binding(4) var<storage, read_write> outputs: array<CavityOut>;
+@group(0) @binding(5) var<storage, read_write> state: array<CavityState>;
+@group(0) @binding(6) var<storage, read_write> running_count: atomic<u32>;
+
+@compute @workgroup_size(64)
+fn init_main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.count) {
+        return;
+    }
+    let job = inputs[i];
+    state[i] = cavity_init(designs[job.design], job);
+}
+
+@compute @workgroup_size(64)
+fn step_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    load_rule_nodes(lid);
+    let i = gid.x;
+    if (i >= params.count) {
+        return;
+    }
+    var st = state[i];
+    if (st.running == 0u) {
+        return;
+    }
+    cavity_step(designs[inputs[i].design], &st);
+    state[i] = st;
+    if (st.running != 0u) {
+        atomicAdd(&running_count, 1u);
+    }
+}
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -10,6 +41,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= params.count) {
         return;
     }
-    let job = inputs[i];
-    outputs[i] = solve_cavity(designs[job.design], job);
+    outputs[i] = cavity_finish(designs[inputs[i].design], state[i]);
 }

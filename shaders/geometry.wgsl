@@ -4,7 +4,8 @@
 @group(0) @binding(4) var<storage, read_write> outputs: array<GeometryOut>;
 
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) lid: u32) {
+    load_rule_nodes(lid);
     let i = gid.x;
     if (i >= params.count) {
         return;

@@ -4,6 +4,7 @@
 //! backend answered.
 
 use crate::design::Design;
+use crate::gpu::{GpuContext, GpuError, GpuSolver};
 use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig};
 use rayon::prelude::*;
 
@@ -47,6 +48,17 @@ pub enum BatchError {
 #[derive(Debug)]
 pub enum Backend {
     Cpu,
+    /// The f32 WGSL path on one wgpu adapter.
+    Gpu(Box<GpuSolver>),
+}
+
+impl From<GpuError> for BatchError {
+    fn from(e: GpuError) -> Self {
+        match e {
+            GpuError::NoAdapter(m) => BatchError::NoAdapter(m),
+            other => BatchError::Gpu(other.to_string()),
+        }
+    }
 }
 
 /// A batch cavity solver on one backend.
@@ -65,16 +77,37 @@ impl Solver {
         }
     }
 
-    /// Resolve a backend choice. `Auto` falls back to the CPU and says so on stderr.
+    /// The GPU solver on an already opened context (tests and benches inject their own).
+    pub fn gpu(ctx: GpuContext) -> Result<Solver, BatchError> {
+        Ok(Solver {
+            backend: Backend::Gpu(Box::new(GpuSolver::new(ctx)?)),
+            cfg: SolverConfig::default(),
+        })
+    }
+
+    /// Resolve a backend choice. `Auto` takes the best GPU adapter wgpu sees (a real GPU
+    /// first, a software adapter such as lavapipe last), and otherwise falls back to the CPU
+    /// and says so on stderr; `Gpu` without an adapter is an error.
     pub fn new(choice: BackendChoice) -> Result<Solver, BatchError> {
         match choice {
             BackendChoice::Cpu => Ok(Solver::cpu()),
-            BackendChoice::Gpu => Err(BatchError::NoAdapter("the GPU backend is not built yet".into())),
-            BackendChoice::Auto => {
-                eprintln!("tcvt: no GPU backend available, falling back to the CPU (f64 reference path)");
-                Ok(Solver::cpu())
-            }
+            BackendChoice::Gpu => Solver::gpu(GpuContext::new()?),
+            BackendChoice::Auto => match GpuContext::new().map_err(BatchError::from).and_then(Solver::gpu) {
+                Ok(s) => Ok(s),
+                Err(e) => {
+                    eprintln!(
+                        "tcvt: WARNING: no usable GPU ({e}); falling back to the CPU (f64 reference path, {} threads)",
+                        rayon::current_num_threads()
+                    );
+                    Ok(Solver::cpu())
+                }
+            },
         }
+    }
+
+    /// The backend this solver resolved to.
+    pub fn backend(&self) -> &Backend {
+        &self.backend
     }
 
     pub fn config(&self) -> &SolverConfig {
@@ -85,13 +118,15 @@ impl Solver {
     pub fn backend_name(&self) -> &'static str {
         match self.backend {
             Backend::Cpu => "cpu",
+            Backend::Gpu(_) => "gpu",
         }
     }
 
     /// A human name of the device: the adapter's name, or the CPU's thread count.
     pub fn device_name(&self) -> String {
-        match self.backend {
+        match &self.backend {
             Backend::Cpu => format!("CPU f64 reference, {} threads", rayon::current_num_threads()),
+            Backend::Gpu(g) => format!("{} ({}, {}) f32", g.ctx.summary.name, g.ctx.summary.backend, g.ctx.summary.device_type),
         }
     }
 
@@ -106,8 +141,9 @@ impl Solver {
                 });
             }
         }
-        match self.backend {
+        match &self.backend {
             Backend::Cpu => Ok(solve_cpu(designs, jobs, &self.cfg)),
+            Backend::Gpu(g) => Ok(g.solve(designs, jobs, &self.cfg)?),
         }
     }
 }

@@ -23,11 +23,20 @@ struct Cli {
 enum Command {
     /// Solve one cavity operating point (CPU reference, f64).
     Point(cli::point::PointArgs),
+    /// List the GPU adapters wgpu sees and which one `--backend auto` picks.
+    Info(cli::info::InfoArgs),
+    /// Solve random points on the CPU (f64) and the GPU (f32) and compare them.
+    Validate(cli::validate::ValidateArgs),
+    /// Cavity solves/s and traction integrals/s: CPU 1 thread, CPU all threads, GPU.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Point(a) => cli::point::run(a),
+        Command::Info(a) => cli::info::run(a),
+        Command::Validate(a) => cli::validate::run(a),
+        Command::Bench(a) => cli::bench::run(a),
     }
 }

@@ -71,8 +71,10 @@ fn pod_mirrors_match_naga_layouts() {
                 "SetupGpu",
                 "SolveCtx",
                 "Eval",
-                "BracketOut",
-                "RootOut",
+                "Search",
+                "CavityState",
+                "EdgeMap",
+                "Transition",
             ];
             if internal.contains(&name) {
                 continue;

@@ -4,3 +4,21 @@
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> designs: array<DesignGpu>;
 @group(0) @binding(3) var<storage, read> rule_nodes: array<f32>;
+
+// Largest quadrature rule a kernel takes (2·n_radial + 2·n_angle + 2·n_half floats); the
+// host checks it (gpu::MAX_RULE_NODES).
+const MAX_RULE_NODES: u32 = 1024u;
+
+// The quadrature nodes, copied once per workgroup from `rule_nodes`. Every kernel calls
+// load_rule_nodes(local_invocation_index) first, in uniform control flow. (Reading the nodes
+// straight from the storage buffer inside the cavity kernel returned corrupted values late in
+// the solve on lavapipe / Mesa 22.3.6; the workgroup copy also suits real GPUs.)
+var<workgroup> wg_nodes: array<f32, 1024>;
+
+fn load_rule_nodes(lid: u32) {
+    let n = min(arrayLength(&rule_nodes), MAX_RULE_NODES);
+    for (var k = lid; k < n; k += 64u) {
+        wg_nodes[k] = rule_nodes[k];
+    }
+    workgroupBarrier();
+}

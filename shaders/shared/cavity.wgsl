@@ -106,131 +106,150 @@ fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
     return ev;
 }
 
-// The balance whose root is the slip: input-disk torque (which = 0) or roller torque
-// about its axis (which = 1). Increasing in s.
-fn balance(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> f32 {
-    let tr = eval_contact(d, ctx, which, s).tr;
+// The balance whose root is the slip, from a contact's traction: input-disk torque
+// (which = 0) or roller torque about its axis (which = 1). Increasing in s.
+fn balance_of(ctx: SolveCtx, which: u32, tr: vec3<f32>) -> f32 {
     if (which == 0u) {
         return ctx.e.height * tr.x + tr.z * ctx.e.zx - ctx.torque_target;
     }
     return ctx.r_r * (tr.x * cos(ctx.s.phi) + tr.y * sin(ctx.s.phi)) + ctx.h / ctx.r * tr.z - ctx.drive;
 }
 
-struct BracketOut {
-    status: u32,
+const S_MAX: f32 = 1.0;
+const S_MIN: f32 = -1.0;
+
+// Stages of the root search of one balance (physics::cavity::bracket, then
+// physics::cavity::anderson_bjorck).
+const STAGE_F0: u32 = 0u;
+const STAGE_DOWN: u32 = 1u;
+const STAGE_UP: u32 = 2u;
+const STAGE_AB: u32 = 3u;
+const STAGE_AB_LAST: u32 = 4u;
+
+// State of the root search of one balance.
+struct Search {
+    stage: u32,
+    step: f32,
     lo: f32,
     f_lo: f32,
     hi: f32,
     f_hi: f32,
-    evals: u32,
+    side: i32,
+    iter: u32,
+    ftol: f32,
 }
 
-const S_MAX: f32 = 1.0;
-const S_MIN: f32 = -1.0;
+fn search_start(ftol: f32) -> Search {
+    var q: Search;
+    q.stage = STAGE_F0;
+    q.step = 1e-4;
+    q.side = 0;
+    q.iter = 0u;
+    q.ftol = ftol;
+    return q;
+}
 
-// Grow a bracket from s = 0 outward by steps ×4 from 1e-4 (physics::cavity::bracket).
-fn bracket(d: DesignGpu, ctx: SolveCtx, which: u32) -> BracketOut {
-    var out: BracketOut;
-    out.status = STATUS_OK;
-    let f0 = balance(d, ctx, which, 0.0);
-    out.evals = 1u;
-    var step = 1e-4;
-    if (f0 >= 0.0) {
-        out.hi = 0.0;
-        out.f_hi = f0;
-        for (var it = 0; it < 64; it++) {
-            let s = max(-step, S_MIN);
-            let fs = balance(d, ctx, which, s);
-            out.evals += 1u;
-            if (fs < 0.0) {
-                out.lo = s;
-                out.f_lo = fs;
-                return out;
-            }
-            if (s <= S_MIN) {
-                out.status = STATUS_NOT_CONVERGED;
-                return out;
-            }
-            out.hi = s;
-            out.f_hi = fs;
-            step *= 4.0;
+// The slip to evaluate next.
+fn search_next(q: Search) -> f32 {
+    if (q.stage == STAGE_F0) {
+        return 0.0;
+    } else if (q.stage == STAGE_DOWN) {
+        return max(-q.step, S_MIN);
+    } else if (q.stage == STAGE_UP) {
+        return min(q.step, S_MAX);
+    } else if (q.stage == STAGE_AB) {
+        var x = (q.lo * q.f_hi - q.hi * q.f_lo) / (q.f_hi - q.f_lo);
+        if (!(x > q.lo && x < q.hi)) {
+            x = 0.5 * (q.lo + q.hi);
         }
-        out.status = STATUS_NOT_CONVERGED;
-        return out;
+        return x;
     }
-    out.lo = 0.0;
-    out.f_lo = f0;
-    for (var it = 0; it < 64; it++) {
-        let s = min(step, S_MAX);
-        let fs = balance(d, ctx, which, s);
-        out.evals += 1u;
-        if (fs >= 0.0) {
-            out.hi = s;
-            out.f_hi = fs;
-            return out;
+    return 0.5 * (q.lo + q.hi);
+}
+
+const SEARCH_GOING: u32 = 0u;
+const SEARCH_ROOT: u32 = 1u;
+const SEARCH_ROOT_UNCONVERGED: u32 = 2u;
+const SEARCH_GROSS_SLIP: u32 = 3u;
+const SEARCH_TOO_LOW: u32 = 4u;
+
+// Take the balance value f at slip s; returns one of SEARCH_*.
+fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
+    let stage = (*q).stage;
+    if (stage == STAGE_F0) {
+        if (f >= 0.0) {
+            (*q).hi = 0.0;
+            (*q).f_hi = f;
+            (*q).stage = STAGE_DOWN;
+        } else {
+            (*q).lo = 0.0;
+            (*q).f_lo = f;
+            (*q).stage = STAGE_UP;
+        }
+        return SEARCH_GOING;
+    }
+    if (stage == STAGE_DOWN) {
+        if (f < 0.0) {
+            (*q).lo = s;
+            (*q).f_lo = f;
+            (*q).stage = STAGE_AB;
+            return SEARCH_GOING;
+        }
+        if (s <= S_MIN) {
+            return SEARCH_TOO_LOW;
+        }
+        (*q).hi = s;
+        (*q).f_hi = f;
+        (*q).step *= 4.0;
+        return SEARCH_GOING;
+    }
+    if (stage == STAGE_UP) {
+        if (f >= 0.0) {
+            (*q).hi = s;
+            (*q).f_hi = f;
+            (*q).stage = STAGE_AB;
+            return SEARCH_GOING;
         }
         if (s >= S_MAX) {
-            out.status = STATUS_GROSS_SLIP;
-            return out;
+            return SEARCH_GROSS_SLIP;
         }
-        out.lo = s;
-        out.f_lo = fs;
-        step *= 4.0;
+        (*q).lo = s;
+        (*q).f_lo = f;
+        (*q).step *= 4.0;
+        return SEARCH_GOING;
     }
-    out.status = STATUS_GROSS_SLIP;
-    return out;
-}
-
-struct RootOut {
-    x: f32,
-    iters: u32,
-    converged: bool,
-}
-
-// Anderson-Björck on [lo, hi] (physics::cavity::anderson_bjorck) with f32 tolerances:
-// |f| ≤ ftol, or the bracket shrunk to xtol_rel·(1 + |x|).
-fn anderson_bjorck(d: DesignGpu, ctx: SolveCtx, which: u32, b: BracketOut, ftol: f32) -> RootOut {
-    var lo = b.lo;
-    var f_lo = b.f_lo;
-    var hi = b.hi;
-    var f_hi = b.f_hi;
-    var side = 0;
-    var out: RootOut;
-    for (var it = 0u; it < params.max_iter; it++) {
-        var x = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-        if (!(x > lo && x < hi)) {
-            x = 0.5 * (lo + hi);
+    if (stage == STAGE_AB) {
+        (*q).iter += 1u;
+        if (abs(f) <= (*q).ftol || ((*q).hi - (*q).lo) <= params.xtol_rel * (1.0 + abs(s))) {
+            return SEARCH_ROOT;
         }
-        let fx = balance(d, ctx, which, x);
-        if (abs(fx) <= ftol || (hi - lo) <= params.xtol_rel * (1.0 + abs(x))) {
-            out.x = x;
-            out.iters = it + 1u;
-            out.converged = true;
-            return out;
-        }
-        if (fx < 0.0) {
-            if (side == -1) {
-                let m = 1.0 - fx / f_lo;
-                f_hi *= select(0.5, m, m > 0.0);
+        if (f < 0.0) {
+            if ((*q).side == -1) {
+                let m = 1.0 - f / (*q).f_lo;
+                (*q).f_hi *= select(0.5, m, m > 0.0);
             }
-            lo = x;
-            f_lo = fx;
-            side = -1;
+            (*q).lo = s;
+            (*q).f_lo = f;
+            (*q).side = -1;
         } else {
-            if (side == 1) {
-                let m = 1.0 - fx / f_hi;
-                f_lo *= select(0.5, m, m > 0.0);
+            if ((*q).side == 1) {
+                let m = 1.0 - f / (*q).f_hi;
+                (*q).f_lo *= select(0.5, m, m > 0.0);
             }
-            hi = x;
-            f_hi = fx;
-            side = 1;
+            (*q).hi = s;
+            (*q).f_hi = f;
+            (*q).side = 1;
         }
+        if ((*q).iter >= params.max_iter) {
+            (*q).stage = STAGE_AB_LAST;
+        }
+        return SEARCH_GOING;
     }
-    out.x = 0.5 * (lo + hi);
-    let fx = balance(d, ctx, which, out.x);
-    out.iters = params.max_iter + 1u;
-    out.converged = abs(fx) <= 1e3 * ftol;
-    return out;
+    // STAGE_AB_LAST: the midpoint after max_iter, accepted within 1e3·ftol.
+    if (abs(f) <= 1e3 * (*q).ftol) {
+        return SEARCH_ROOT;
+    }
+    return SEARCH_ROOT_UNCONVERGED;
 }
 
 fn contact_out(su: SetupGpu, ev: Eval) -> ContactOut {
@@ -267,17 +286,40 @@ fn make_setup(q: f32, g: ContactGeo, e_prime: f32) -> SetupGpu {
     return su;
 }
 
-fn solve_cavity(d: DesignGpu, job: JobGpu) -> CavityOut {
-    var res: CavityOut;
+// Per-job solver state kept in a storage buffer between passes. The solve runs as one
+// dispatch of cavity_init, repeated dispatches of cavity_step (one traction evaluation per
+// job and pass), and one of cavity_finish (kernel entry `main`). A single-dispatch loop
+// over the whole search was tried first: on lavapipe (Mesa 22.3.6) loops that followed it
+// ran a single iteration, silently zeroing the output contact's integrals.
+struct CavityState {
+    ctx: SolveCtx,
+    q: Search,
+    which: u32,
+    status: u32,
+    running: u32,
+    evals: u32,
+    converged: u32,
+    s_in: f32,
+    s_out: f32,
+    t_bl: f32,
+    ratio_ideal: f32,
+    ev_e: Eval,
+    ev_s: Eval,
+}
+
+fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
+    var st: CavityState;
+    st.running = 0u;
+    st.status = STATUS_OK;
     let geo = cavity_geometry(d, job.theta, job.alpha, job.beta);
     if (geo.status != STATUS_OK) {
-        res.status = STATUS_INFEASIBLE_GEOMETRY;
-        return res;
+        st.status = STATUS_INFEASIBLE_GEOMETRY;
+        return st;
     }
-    res.ratio_ideal = geo.ratio_ideal;
+    st.ratio_ideal = geo.ratio_ideal;
     if (job.input_torque <= 0.0 || job.input_speed <= 0.0) {
-        res.status = STATUS_NO_LOAD;
-        return res;
+        st.status = STATUS_NO_LOAD;
+        return st;
     }
     let nrc = d.rollers_per_cavity;
     // Loading cam (Eq. 22) and bearing loss (Eq. 23).
@@ -285,59 +327,98 @@ fn solve_cavity(d: DesignGpu, job: JobGpu) -> CavityOut {
     let q_e = fa / (nrc * geo.input.sin_delta);
     let q_s = fa / (nrc * geo.output.sin_delta);
     let load = (q_e + q_s) * d.cos_gamma;
-    var t_bl = 0.0;
+    st.t_bl = 0.0;
     if (load > 0.0) {
-        t_bl = d.bearing_coefficient * pow(load, d.bearing_exponent);
+        st.t_bl = d.bearing_coefficient * pow(load, d.bearing_exponent);
     }
-    var ctx: SolveCtx;
-    ctx.r = d.cavity_radius;
-    ctx.h = d.h;
-    ctx.r_r = d.r_r;
-    ctx.e_prime = d.e_prime;
-    ctx.omega_e = job.input_speed;
-    ctx.torque_target = job.input_torque / nrc;
-    ctx.e = make_setup(q_e, geo.input, d.e_prime);
-    ctx.s = make_setup(q_s, geo.output, d.e_prime);
-    var evals = 0u;
+    st.ctx.r = d.cavity_radius;
+    st.ctx.h = d.h;
+    st.ctx.r_r = d.r_r;
+    st.ctx.e_prime = d.e_prime;
+    st.ctx.omega_e = job.input_speed;
+    st.ctx.torque_target = job.input_torque / nrc;
+    st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
+    st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
+    st.which = 0u;
+    st.q = search_start(params.ftol_rel * st.ctx.torque_target);
+    st.converged = 1u;
+    st.evals = 0u;
+    st.running = 1u;
+    return st;
+}
 
-    // 1. Input-disk torque balance in s_in.
-    let b_in = bracket(d, ctx, 0u);
-    evals += b_in.evals;
-    if (b_in.status != STATUS_OK) {
-        res.status = b_in.status;
-        res.evaluations = evals;
+// One traction evaluation of the running search: s_in on the input-disk torque balance
+// (which = 0), then s_out on the roller balance about its axis (which = 1).
+fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
+    if ((*st).running == 0u) {
+        return;
+    }
+    let which = (*st).which;
+    let ctx = (*st).ctx;
+    var q = (*st).q;
+    let s = search_next(q);
+    let ev = eval_contact(d, ctx, which, s);
+    (*st).evals += 1u;
+    let code = search_update(&q, s, balance_of(ctx, which, ev.tr));
+    (*st).q = q;
+    if (code == SEARCH_GROSS_SLIP) {
+        (*st).status = STATUS_GROSS_SLIP;
+        (*st).running = 0u;
+    } else if (code == SEARCH_TOO_LOW) {
+        (*st).status = STATUS_NOT_CONVERGED;
+        (*st).running = 0u;
+    } else if (code != SEARCH_GOING) {
+        if (code != SEARCH_ROOT) {
+            (*st).converged = 0u;
+        }
+        if (which == 0u) {
+            (*st).s_in = s;
+            (*st).ev_e = ev;
+            let omega_r = (1.0 - s) * ctx.omega_e * ctx.e.height / d.r_r;
+            let h_over_r = d.h / d.cavity_radius;
+            let tr_e = ev.tr;
+            let t_bl = (*st).t_bl;
+            (*st).ctx.omega_r = omega_r;
+            (*st).ctx.drive = d.r_r * (tr_e.x * cos(ctx.e.phi) + tr_e.y * sin(ctx.e.phi)) + h_over_r * tr_e.z - t_bl;
+            let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
+            (*st).which = 1u;
+            (*st).q = search_start(params.ftol_rel * scale);
+        } else {
+            (*st).s_out = s;
+            (*st).ev_s = ev;
+            (*st).running = 0u;
+        }
+    }
+    if ((*st).running == 1u && (*st).evals >= 2u * (params.max_iter + 80u)) {
+        (*st).status = STATUS_NOT_CONVERGED;
+        (*st).running = 0u;
+    }
+}
+
+fn cavity_finish(d: DesignGpu, st: CavityState) -> CavityOut {
+    var res: CavityOut;
+    res.ratio_ideal = st.ratio_ideal;
+    res.evaluations = st.evals;
+    res.status = st.status;
+    if (st.running != 0u) {
+        res.status = STATUS_NOT_CONVERGED;
+    }
+    if (res.status != STATUS_OK) {
         return res;
     }
-    let r_in = anderson_bjorck(d, ctx, 0u, b_in, params.ftol_rel * ctx.torque_target);
-    evals += r_in.iters;
-    let s_in = r_in.x;
-    let ev_e = eval_contact(d, ctx, 0u, s_in);
-    evals += 1u;
-    let omega_r = (1.0 - s_in) * ctx.omega_e * geo.input.height / d.r_r;
-    ctx.omega_r = omega_r;
-
-    // 2. Roller balance about its axis in s_out.
-    let h_over_r = d.h / d.cavity_radius;
+    let nrc = d.rollers_per_cavity;
+    let ctx = st.ctx;
+    let s_in = st.s_in;
+    let s_out = st.s_out;
+    let ev_e = st.ev_e;
+    let ev_s = st.ev_s;
     let tr_e = ev_e.tr;
-    ctx.drive = d.r_r * (tr_e.x * cos(geo.input.phi) + tr_e.y * sin(geo.input.phi)) + h_over_r * tr_e.z - t_bl;
-    let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
-    let b_out = bracket(d, ctx, 1u);
-    evals += b_out.evals;
-    if (b_out.status != STATUS_OK) {
-        res.status = b_out.status;
-        res.evaluations = evals;
-        return res;
-    }
-    let r_out = anderson_bjorck(d, ctx, 1u, b_out, params.ftol_rel * scale);
-    evals += r_out.iters;
-    let s_out = r_out.x;
-    let ev_s = eval_contact(d, ctx, 1u, s_out);
-    evals += 1u;
-    let omega_s = (1.0 - s_out) * omega_r * d.r_r / geo.output.height;
     let tr_s = ev_s.tr;
-
-    let t_in = nrc * (geo.input.height * tr_e.x + tr_e.z * geo.input.zx);
-    let t_out = nrc * (geo.output.height * tr_s.x - tr_s.z * geo.output.zx);
+    let omega_r = ctx.omega_r;
+    let omega_s = (1.0 - s_out) * omega_r * d.r_r / ctx.s.height;
+    let t_bl = st.t_bl;
+    let t_in = nrc * (ctx.e.height * tr_e.x + tr_e.z * ctx.e.zx);
+    let t_out = nrc * (ctx.s.height * tr_s.x - tr_s.z * ctx.s.zx);
     res.slip_in = s_in;
     res.slip_out = s_out;
     res.cr = s_in + s_out - s_in * s_out;
@@ -358,8 +439,7 @@ fn solve_cavity(d: DesignGpu, job: JobGpu) -> CavityOut {
     res.loss_bearing = nrc * t_bl * omega_r;
     res.input = contact_out(ctx.e, ev_e);
     res.output = contact_out(ctx.s, ev_s);
-    res.evaluations = evals;
-    if (!(r_in.converged && r_out.converged)) {
+    if (st.converged == 0u) {
         res.status = STATUS_NOT_CONVERGED;
     } else if (res.output_power <= 0.0) {
         res.status = STATUS_NO_LOAD;

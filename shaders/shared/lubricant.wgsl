@@ -34,3 +34,35 @@ fn shear_stress(d: DesignGpu, p: f32, v: f32, h: f32) -> f32 {
     }
     return -tau_l * expm1_f32(-exp(ln_x));
 }
+
+// Where the film turns from Newtonian to limiting shear (physics::lubricant::newtonian_transition):
+// p* with η(p)|V|/(τ_L(p) H) = 1, and dq/dp of q = ln x there.
+struct Transition {
+    exists: u32,
+    p_star: f32,
+    dq_dp: f32,
+}
+
+fn newtonian_transition(d: DesignGpu, v: f32, h: f32) -> Transition {
+    var t: Transition;
+    t.exists = 0u;
+    t.p_star = 0.0;
+    t.dq_dp = 0.0;
+    if (v <= 0.0) {
+        return t;
+    }
+    let big_l = d.ln_eta_ratio;
+    var p = 0.0;
+    for (var i = 0; i < 3; i++) {
+        let z = (log(limiting_shear_stress(d, p) * h / v) - d.ln_eta_inf) / big_l;
+        if (z <= 1.0) {
+            return t;
+        }
+        p = d.cp * (pow(z, 1.0 / d.z1) - 1.0);
+    }
+    let dq = d.z1 * big_l * pow(1.0 + p / d.cp, d.z1 - 1.0) / d.cp - d.zeta / limiting_shear_stress(d, p);
+    t.exists = 1u;
+    t.p_star = p;
+    t.dq_dp = max(dq, 1e-30);
+    return t;
+}

@@ -1,8 +1,10 @@
 // Eq. 17 in f32: the three-case pole-resolving quadrature of physics::traction
 // (inside / outside / far), same node counts. Reads the Gauss-Legendre nodes and weights
 // on [0, 1] from `rule_nodes` (filled by the CPU in f64 and rounded) and the node counts
-// from `params`; both are declared in shared/bindings.wgsl.
-// rule_nodes layout: radial_x[n_radial], radial_w[n_radial], angle_x[n_angle], angle_w[n_angle].
+// from `params`; both are declared in shared/bindings.wgsl (read through the workgroup
+// copy `wg_nodes`).
+// rule_nodes layout: radial_x[n_radial], radial_w[n_radial], angle_x[n_angle], angle_w[n_angle],
+// half_x[n_half], half_w[n_half] (n_half = n_angle / 2, the inside rule's half-fans).
 
 const FAR_POLE: f32 = 3.0;
 const RULE_REST: u32 = 0u;
@@ -21,16 +23,22 @@ struct TractionState {
 }
 
 fn node_radial_x(i: u32) -> f32 {
-    return rule_nodes[i];
+    return wg_nodes[i];
 }
 fn node_radial_w(i: u32) -> f32 {
-    return rule_nodes[params.n_radial + i];
+    return wg_nodes[params.n_radial + i];
 }
 fn node_angle_x(i: u32) -> f32 {
-    return rule_nodes[2u * params.n_radial + i];
+    return wg_nodes[2u * params.n_radial + i];
 }
 fn node_angle_w(i: u32) -> f32 {
-    return rule_nodes[2u * params.n_radial + params.n_angle + i];
+    return wg_nodes[2u * params.n_radial + params.n_angle + i];
+}
+fn node_half_x(i: u32) -> f32 {
+    return wg_nodes[2u * params.n_radial + 2u * params.n_angle + i];
+}
+fn node_half_w(i: u32) -> f32 {
+    return wg_nodes[2u * params.n_radial + 2u * params.n_angle + params.n_half + i];
 }
 
 // Rule kind and the pole (u_p, v_p) in unit-disk coordinates.
@@ -88,38 +96,129 @@ fn add_ray(acc: vec3<f32>, s: TractionState, up: f32, vp: f32, cphi: f32, sphi: 
     return acc + vec3<f32>(wphi * dx * s0, wphi * dy * s0, wphi * sg / sp * (lever0 * s0 + sp * sp * s1));
 }
 
+// Radial grading around the Newtonian-to-limiting-shear ring (physics::traction::EdgeMap):
+// u = u* + w sinh(μ(2t − 1) − η) clusters Gauss-Legendre nodes at u* with width w.
+struct EdgeMap {
+    u_star: f32,
+    w: f32,
+    mu: f32,
+    eta: f32,
+    is_active: u32,
+}
+
+fn edge_identity() -> EdgeMap {
+    var m: EdgeMap;
+    m.u_star = 0.0;
+    m.w = 1.0;
+    m.mu = 0.0;
+    m.eta = 0.0;
+    m.is_active = 0u;
+    return m;
+}
+
+fn edge_sinh(u_star: f32, w: f32) -> EdgeMap {
+    let a0 = asinh(u_star / w);
+    let a1 = asinh((1.0 - u_star) / w);
+    var m: EdgeMap;
+    m.u_star = u_star;
+    m.w = w;
+    m.mu = 0.5 * (a0 + a1);
+    m.eta = 0.5 * (a0 - a1);
+    m.is_active = 1u;
+    return m;
+}
+
+// EdgeMap::on: the map for a ray whose edge slides at v_edge, sqrt(1 − r²) ≈ c_edge·u,
+// over u ∈ [0, len].
+fn edge_on(d: DesignGpu, s: TractionState, c_edge: f32, v_edge: f32, len: f32) -> EdgeMap {
+    let tr = newtonian_transition(d, v_edge, s.film);
+    if (tr.exists == 0u) {
+        return edge_identity();
+    }
+    let scale = s.p0 * c_edge * len;
+    let u_star = tr.p_star / scale;
+    if (!(u_star > 0.0 && u_star < 1.0)) {
+        return edge_identity();
+    }
+    return edge_sinh(u_star, clamp(1.0 / (scale * tr.dq_dp), 1e-9, 1.0));
+}
+
+// u(t) and du/dt.
+fn edge_map(m: EdgeMap, t: f32) -> vec2<f32> {
+    if (m.is_active == 0u) {
+        return vec2<f32>(t, 1.0);
+    }
+    let arg = m.mu * (2.0 * t - 1.0) - m.eta;
+    return vec2<f32>(clamp(m.u_star + m.w * sinh(arg), 0.0, 1.0), 2.0 * m.w * m.mu * cosh(arg));
+}
+
+// Radius of the Newtonian zone around the pole (physics::traction::pole_zone_radius);
+// the exp is capped at e^80 (f32), where the f64 path caps at e^700: both mean "huge".
+fn pole_zone_radius(d: DesignGpu, s: TractionState, p_pole: f32, speed_per_rho: f32) -> f32 {
+    let ln_r = log(limiting_shear_stress(d, p_pole) * s.film) - ln_viscosity(d, p_pole) - log(speed_per_rho);
+    return exp(min(ln_r, 80.0));
+}
+
+const POLE_ZONE_MIN: f32 = 1e-4;
+
 fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {
     var acc = vec3<f32>(0.0);
-    let n_phi = params.n_angle;
-    let wphi = 2.0 * PI / f32(n_phi);
-    let one_m_p2 = 1.0 - (up * up + vp * vp);
+    let p2 = up * up + vp * vp;
+    let one_m_p2 = 1.0 - p2;
     let speed_scale = abs(s.omega_spin);
-    for (var j = 0u; j < n_phi; j++) {
-        let phi = wphi * (f32(j) + 0.5);
-        let sphi = sin(phi);
-        let cphi = cos(phi);
-        let pd = up * cphi + vp * sphi;
-        let sq = sqrt(pd * pd + one_m_p2);
-        var rho_max = sq - pd;
-        if (pd > 0.0) {
-            rho_max = one_m_p2 / (pd + sq);
+    let p_pole = s.p0 * sqrt(max(one_m_p2, 0.0));
+    let phi_n = atan2(vp, up);
+    let pm = sqrt(p2);
+    let amap = edge_sinh(0.0, min(sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
+    for (var side_i = 0u; side_i < 2u; side_i++) {
+        let side = select(1.0, -1.0, side_i == 0u);
+        for (var ja = 0u; ja < params.n_half; ja++) {
+            let ua = edge_map(amap, node_half_x(ja));
+            let phi = phi_n + side * PI * ua.x;
+            let wphi = PI * node_half_w(ja) * ua.y;
+            let sphi = sin(phi);
+            let cphi = cos(phi);
+            let pd = up * cphi + vp * sphi;
+            let sq = sqrt(pd * pd + one_m_p2);
+            var rho_max = sq - pd;
+            if (pd > 0.0) {
+                rho_max = one_m_p2 / (pd + sq);
+            }
+            let sp = sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
+            let speed_per_rho = speed_scale * sp;
+            // Panel A: the Newtonian zone around the pole.
+            let rho_zone = pole_zone_radius(d, s, p_pole, speed_per_rho);
+            var s0 = 0.0;
+            var s1 = 0.0;
+            var u_len = 1.0;
+            if (rho_zone > POLE_ZONE_MIN * rho_max) {
+                let rho_a = min(8.0 * rho_zone, 0.5 * rho_max);
+                u_len = sqrt(1.0 - rho_a / rho_max);
+                for (var i = 0u; i < params.n_radial; i++) {
+                    let rho = rho_a * node_radial_x(i);
+                    let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
+                    let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
+                    let f = node_radial_w(i) * rho_a * rho * tau;
+                    s0 += f;
+                    s1 += f * rho;
+                }
+            }
+            // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
+            let edge = edge_on(d, s, sqrt(2.0 * sq * rho_max), speed_per_rho * rho_max, u_len);
+            for (var i = 0u; i < params.n_radial; i++) {
+                let un = edge_map(edge, node_radial_x(i));
+                let u = un.x * u_len;
+                let du = un.y * u_len;
+                let rho = rho_max * (1.0 - u * u);
+                let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
+                let wd = node_radial_w(i) * du * 2.0 * rho_max * u;
+                let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
+                let f = wd * rho * tau;
+                s0 += f;
+                s1 += f * rho;
+            }
+            acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
         }
-        let sp = sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
-        let speed_per_rho = speed_scale * sp;
-        var s0 = 0.0;
-        var s1 = 0.0;
-        for (var i = 0u; i < params.n_radial; i++) {
-            let t = node_radial_x(i);
-            let w = node_radial_w(i);
-            let rho = rho_max * (1.0 - t * t);
-            let root = sqrt(max(rho_max * (2.0 * sq - rho_max * t * t), 0.0)) * t;
-            let wd = w * 2.0 * rho_max * t;
-            let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-            let f = wd * rho * tau;
-            s0 += f;
-            s1 += f * rho;
-        }
-        acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
     }
     return acc;
 }
@@ -131,11 +230,9 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
     let delta = asin(min(1.0 / pm, 1.0));
     let speed_scale = abs(s.omega_spin);
     for (var c = 0u; c < params.n_angle; c++) {
-        let tc = node_angle_x(c);
-        let wc = node_angle_w(c);
-        let chi = PI * (tc - 0.5);
+        let chi = PI * (node_angle_x(c) - 0.5);
         let off = delta * sin(chi);
-        let wphi = PI * wc * delta * cos(chi);
+        let wphi = PI * node_angle_w(c) * delta * cos(chi);
         let phi = phi0 + off;
         let sphi = sin(phi);
         let cphi = cos(phi);
@@ -146,16 +243,23 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
         let speed_per_rho = speed_scale * sp;
         var s0 = 0.0;
         var s1 = 0.0;
-        for (var i = 0u; i < params.n_radial; i++) {
-            let th = PI * node_radial_x(i);
-            let st = sin(th);
-            let ct = cos(th);
-            let rho = mid - half_len * ct;
-            let wd = PI * node_radial_w(i) * half_len * st;
-            let tau = shear_stress(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
-            let f = wd * rho * tau;
-            s0 += f;
-            s1 += f * rho;
+        // The chord in two halves, each from its own edge.
+        for (var end_i = 0u; end_i < 2u; end_i++) {
+            let end_sign = select(1.0, -1.0, end_i == 0u);
+            let rho_edge = mid + end_sign * half_len;
+            let edge = edge_on(d, s, 0.5 * PI * half_len, speed_per_rho * rho_edge, 1.0);
+            for (var i = 0u; i < params.n_radial; i++) {
+                let um = edge_map(edge, node_radial_x(i));
+                let th = 0.5 * PI * um.x;
+                let st = sin(th);
+                let ct = cos(th);
+                let rho = mid + end_sign * half_len * ct;
+                let wd = 0.5 * PI * node_radial_w(i) * um.y * half_len * st;
+                let tau = shear_stress(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
+                let f = wd * rho * tau;
+                s0 += f;
+                s1 += f * rho;
+            }
         }
         acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
     }
@@ -173,21 +277,26 @@ fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
         let psi = wpsi * (f32(j) + 0.5);
         let sps = sin(psi);
         let cps = cos(psi);
+        let vx_e = s.v_slip - w * b * sps;
+        let vy_e = s.v_side + w * a * cps;
+        let edge = edge_on(d, s, 0.5 * PI, sqrt(vx_e * vx_e + vy_e * vy_e), 1.0);
         for (var i = 0u; i < params.n_radial; i++) {
-            let th = 0.5 * PI * node_radial_x(i);
-            let r = sin(th);
-            let root = cos(th);
+            // r = cos(πu/2), sqrt(1 − r²) = sin(πu/2): u = 0 at the edge.
+            let um = edge_map(edge, node_radial_x(i));
+            let th = 0.5 * PI * um.x;
+            let root = sin(th);
+            let r = cos(th);
             let x = a * r * cps;
             let y = b * r * sps;
             let vx = s.v_slip - w * y;
             let vy = s.v_side + w * x;
             let speed = sqrt(vx * vx + vy * vy);
-            if (speed == 0.0) {
-                continue;
+            // (no `continue`: see the note on loops in shared/cavity.wgsl)
+            if (speed > 0.0) {
+                let tau = shear_stress(d, s.p0 * root, speed, s.film);
+                let f = wpsi * 0.5 * PI * node_radial_w(i) * um.y * r * root * tau / speed;
+                acc += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
             }
-            let tau = shear_stress(d, s.p0 * root, speed, s.film);
-            let f = wpsi * 0.5 * PI * node_radial_w(i) * r * root * tau / speed;
-            acc += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
         }
     }
     return acc;

@@ -60,6 +60,6 @@ struct Params {
     max_iter: u32,
     ftol_rel: f32,
     xtol_rel: f32,
+    n_half: u32,
     _pad0: u32,
-    _pad1: u32,
 }

@@ -1,3 +1,6 @@
 //! The command line's verbs, one module each. `anyhow` lives here and in main.rs only.
 
+pub mod bench;
+pub mod info;
 pub mod point;
+pub mod validate;

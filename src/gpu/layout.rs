@@ -87,8 +87,9 @@ gpu_struct!(
         max_iter: u32,
         ftol_rel: f32,
         xtol_rel: f32,
+        /// Nodes of each half-fan of the inside rule (n_angle / 2, at least 1).
+        n_half: u32,
         _pad0: u32,
-        _pad1: u32,
     }
 );
 

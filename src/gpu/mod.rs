@@ -12,6 +12,7 @@
 
 pub mod layout;
 pub mod shaders;
+pub mod validate;
 
 use crate::batch::Job;
 use crate::design::Design;
@@ -29,10 +30,13 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// Largest chunk a dispatch takes, whatever the adapter allows (bounds memory and the
 /// length of one dispatch on slow adapters).
 pub const MAX_CHUNK: usize = 1 << 16;
+/// Largest quadrature rule the kernels take: 2·n_radial + 2·n_angle + 2·(n_angle/2) floats
+/// (shaders/shared/bindings.wgsl, `MAX_RULE_NODES`).
+pub const MAX_RULE_NODES: usize = 1024;
 /// f32 tolerances of the root finder: |balance| ≤ FTOL_REL·scale, or a bracket of
 /// XTOL_REL·(1 + |s|).
-pub const FTOL_REL: f32 = 2e-6;
-pub const XTOL_REL: f32 = 2.4e-7;
+pub const FTOL_REL: f32 = 1e-7;
+pub const XTOL_REL: f32 = 1.2e-7;
 
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -88,14 +92,19 @@ impl AdapterSummary {
     }
 }
 
-/// A wgpu instance over every backend this build has, without a display.
-pub fn instance() -> wgpu::Instance {
+/// A wgpu instance over `backends`, without a display.
+pub fn instance_with(backends: wgpu::Backends) -> wgpu::Instance {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = wgpu::Backends::all();
+    desc.backends = backends;
     wgpu::Instance::new(desc)
 }
 
-/// Every adapter wgpu sees.
+/// A wgpu instance over every backend this build has (what `tcvt info` lists).
+pub fn instance() -> wgpu::Instance {
+    instance_with(wgpu::Backends::all())
+}
+
+/// Every adapter an instance sees.
 pub fn adapters(instance: &wgpu::Instance) -> Vec<wgpu::Adapter> {
     pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
 }
@@ -133,10 +142,13 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
-    /// Pick the best adapter ([`pick`]) and open a device on it.
+    /// Pick the best adapter ([`pick`]) and open a device on it. The native backends
+    /// (Vulkan, Metal, DX12) are asked first; GL only when they have no adapter.
     pub fn new() -> Result<GpuContext, GpuError> {
-        let inst = instance();
-        let mut all = adapters(&inst);
+        let mut all = adapters(&instance_with(wgpu::Backends::PRIMARY));
+        if all.is_empty() {
+            all = adapters(&instance_with(wgpu::Backends::SECONDARY));
+        }
         let Some(i) = pick(&all) else {
             return Err(GpuError::NoAdapter(
                 "no adapter on any backend; install a Vulkan driver, e.g. mesa-vulkan-drivers".into(),
@@ -226,16 +238,46 @@ pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             storage_entry(2, true),
             storage_entry(3, true),
             storage_entry(4, false),
+            storage_entry(5, false),
+            storage_entry(6, false),
         ],
     })
 }
 
-/// A compiled kernel with its layout.
+/// A compiled kernel with its layout. Multi-pass kernels (the cavity solve) also carry
+/// their `init_main` / `step_main` pipelines and the byte size of one job's state.
 #[derive(Debug)]
 pub struct KernelPipeline {
     pub kernel: Kernel,
     pub layout: wgpu::BindGroupLayout,
     pub pipeline: wgpu::ComputePipeline,
+    pub passes: Option<Passes>,
+}
+
+/// The extra pipelines of a multi-pass kernel.
+#[derive(Debug)]
+pub struct Passes {
+    pub init: wgpu::ComputePipeline,
+    pub step: wgpu::ComputePipeline,
+    /// Size of the WGSL `CavityState` (naga's layout) [bytes].
+    pub state_bytes: usize,
+}
+
+/// Byte size of a WGSL struct of `kernel` by naga's layout.
+pub fn wgsl_struct_size(kernel: Kernel, name: &str) -> Result<usize, GpuError> {
+    let err = |m: String| GpuError::Pipeline {
+        kernel: kernel.name(),
+        message: m,
+    };
+    let module = naga::front::wgsl::parse_str(&kernel.source()).map_err(|e| err(e.to_string()))?;
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).map_err(|e| err(e.to_string()))?;
+    let size = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .map(|(h, _)| layouter[h].size as usize);
+    size.ok_or_else(|| err(format!("no struct {name}")))
 }
 
 impl KernelPipeline {
@@ -253,14 +295,26 @@ impl KernelPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(kernel.name()),
-            layout: Some(&pipeline_layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let make = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(kernel.name()),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let pipeline = make("main");
+        let passes = if kernel == Kernel::Cavity {
+            Some(Passes {
+                init: make("init_main"),
+                step: make("step_main"),
+                state_bytes: wgsl_struct_size(kernel, "CavityState")?,
+            })
+        } else {
+            None
+        };
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Pipeline {
                 kernel: kernel.name(),
@@ -271,6 +325,7 @@ impl KernelPipeline {
             kernel,
             layout,
             pipeline,
+            passes,
         })
     }
 }
@@ -282,6 +337,8 @@ pub fn rule_nodes(rule: &Rule) -> Vec<f32> {
         .chain(&rule.radial_w)
         .chain(&rule.angle_x)
         .chain(&rule.angle_w)
+        .chain(&rule.half_angle_x)
+        .chain(&rule.half_angle_w)
         .map(|&v| v as f32)
         .collect()
 }
@@ -295,8 +352,8 @@ pub fn params(cfg: &SolverConfig) -> Params {
         max_iter: cfg.max_iter,
         ftol_rel: FTOL_REL,
         xtol_rel: XTOL_REL,
+        n_half: cfg.rule.half_angle_x.len() as u32,
         _pad0: 0,
-        _pad1: 0,
     }
 }
 
@@ -317,6 +374,8 @@ struct ChunkBuffers {
     rule: wgpu::Buffer,
     outputs: wgpu::Buffer,
     staging: wgpu::Buffer,
+    active: wgpu::Buffer,
+    active_staging: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
 
@@ -328,6 +387,7 @@ impl ChunkBuffers {
         input_bytes: u64,
         rule_bytes: u64,
         output_bytes: u64,
+        state_bytes: u64,
     ) -> ChunkBuffers {
         use wgpu::BufferUsages as U;
         let params = buffer(device, "params", std::mem::size_of::<Params>() as u64, U::UNIFORM | U::COPY_DST);
@@ -336,6 +396,9 @@ impl ChunkBuffers {
         let rule = buffer(device, "rule nodes", rule_bytes, U::STORAGE | U::COPY_DST);
         let outputs = buffer(device, "outputs", output_bytes, U::STORAGE | U::COPY_SRC);
         let staging = buffer(device, "staging", output_bytes, U::MAP_READ | U::COPY_DST);
+        let state = buffer(device, "solver state", state_bytes, U::STORAGE);
+        let active = buffer(device, "active count", 16, U::STORAGE | U::COPY_DST | U::COPY_SRC);
+        let active_staging = buffer(device, "active staging", 16, U::MAP_READ | U::COPY_DST);
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tcvt chunk"),
             layout,
@@ -360,6 +423,14 @@ impl ChunkBuffers {
                     binding: 4,
                     resource: outputs.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: state.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: active.as_entire_binding(),
+                },
             ],
         });
         ChunkBuffers {
@@ -369,6 +440,8 @@ impl ChunkBuffers {
             rule,
             outputs,
             staging,
+            active,
+            active_staging,
             bind_group,
         }
     }
@@ -386,10 +459,18 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
     mut chunk_designs: impl FnMut(&[I]) -> Result<(Vec<DesignGpu>, Vec<I>), GpuError>,
 ) -> Result<Vec<O>, GpuError> {
     let limits = GpuLimits::of(device);
+    let state_bytes = kp.passes.as_ref().map_or(0, |p| p.state_bytes);
     let item = std::mem::size_of::<I>()
         .max(std::mem::size_of::<O>())
-        .max(std::mem::size_of::<DesignGpu>());
+        .max(std::mem::size_of::<DesignGpu>())
+        .max(state_bytes);
     let chunk = limits.chunk_len(item);
+    if rule.len() > MAX_RULE_NODES {
+        return Err(GpuError::TooLarge(format!(
+            "quadrature rule of {} nodes and weights exceeds the kernels' {MAX_RULE_NODES}",
+            rule.len()
+        )));
+    }
     let rule_bytes = std::mem::size_of_val(rule) as u64;
     if rule_bytes > limits.max_storage_buffer_binding_size {
         return Err(GpuError::TooLarge(format!(
@@ -423,6 +504,7 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
                 (n_first * std::mem::size_of::<I>()) as u64,
                 rule_bytes,
                 (n_first * std::mem::size_of::<O>()) as u64,
+                (n_first * state_bytes) as u64,
             );
             queue.write_buffer(&b.rule, 0, bytemuck::cast_slice(rule));
             bufs = Some(b);
@@ -441,6 +523,10 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
         }
         queue.write_buffer(&bufs.inputs, 0, bytemuck::cast_slice(&part_inputs));
         let out_bytes = (n * std::mem::size_of::<O>()) as u64;
+        let groups = (n as u32).div_ceil(WORKGROUP_SIZE);
+        if let Some(passes) = &kp.passes {
+            run_passes(device, queue, bufs, passes, groups, base.max_iter)?;
+        }
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some(kp.kernel.name()),
         });
@@ -451,28 +537,82 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
             });
             pass.set_pipeline(&kp.pipeline);
             pass.set_bind_group(0, &bufs.bind_group, &[]);
-            pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+            pass.dispatch_workgroups(groups, 1, 1);
         }
         enc.copy_buffer_to_buffer(&bufs.outputs, 0, &bufs.staging, 0, out_bytes);
         queue.submit(Some(enc.finish()));
-        let slice = bufs.staging.slice(0..out_bytes);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        {
-            let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
-            out.extend_from_slice(bytemuck::cast_slice::<u8, O>(&view));
-        }
-        bufs.staging.unmap();
+        read_back(device, &bufs.staging, out_bytes, |bytes| {
+            out.extend_from_slice(bytemuck::cast_slice::<u8, O>(bytes))
+        })?;
     }
     Ok(out)
+}
+
+/// Map `buf[0..bytes]`, hand the bytes to `f`, unmap.
+fn read_back(device: &wgpu::Device, buf: &wgpu::Buffer, bytes: u64, f: impl FnOnce(&[u8])) -> Result<(), GpuError> {
+    let slice = buf.slice(0..bytes);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| GpuError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| GpuError::Readback(e.to_string()))?
+        .map_err(|e| GpuError::Readback(e.to_string()))?;
+    {
+        let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
+        f(&view);
+    }
+    buf.unmap();
+    Ok(())
+}
+
+/// Steps per submit of a multi-pass kernel before the host reads the running count back.
+pub const STEPS_PER_SUBMIT: u32 = 8;
+
+/// `init_main` once, then `step_main` in groups of [`STEPS_PER_SUBMIT`] until no job of the
+/// chunk is running (or the evaluation cap of the search is reached).
+fn run_passes(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    bufs: &ChunkBuffers,
+    passes: &Passes,
+    groups: u32,
+    max_iter: u32,
+) -> Result<(), GpuError> {
+    let one = |enc: &mut wgpu::CommandEncoder, p: &wgpu::ComputePipeline| {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("cavity pass"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(p);
+        pass.set_bind_group(0, &bufs.bind_group, &[]);
+        pass.dispatch_workgroups(groups, 1, 1);
+    };
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("init") });
+    one(&mut enc, &passes.init);
+    queue.submit(Some(enc.finish()));
+    // The shader stops a search after 2·(max_iter + 80) evaluations; one more group ends it.
+    let max_groups = (2 * (max_iter + 80)).div_ceil(STEPS_PER_SUBMIT) + 1;
+    for _ in 0..max_groups {
+        queue.write_buffer(&bufs.active, 0, &[0u8; 16]);
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
+        for _ in 0..STEPS_PER_SUBMIT {
+            one(&mut enc, &passes.step);
+        }
+        enc.copy_buffer_to_buffer(&bufs.active, 0, &bufs.active_staging, 0, 16);
+        queue.submit(Some(enc.finish()));
+        let mut running = 0u32;
+        read_back(device, &bufs.active_staging, 16, |b| {
+            running = bytemuck::cast_slice::<u8, u32>(b)[0];
+        })?;
+        if running == 0 {
+            break;
+        }
+    }
+    Ok(())
 }
 
 /// Bind the whole design table for every chunk (small tables: the per-kernel tests).

@@ -1,0 +1,475 @@
+//! GPU-vs-CPU agreement: random points across the design space and operating range, and
+//! a comparison of the two backends' rows with the tolerances of issue 3. Used by
+//! `tcvt validate` and `tests/gpu_vs_cpu.rs`.
+
+use crate::batch::Job;
+use crate::design::{Design, Lubricant};
+use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Tolerances: efficiency absolute, ratio relative, cr and slips absolute + relative.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Tolerances {
+    pub efficiency_abs: f64,
+    pub ratio_rel: f64,
+    pub slip_abs: f64,
+    pub slip_rel: f64,
+    /// Largest fraction of points allowed to disagree in status because they sit at a
+    /// status boundary.
+    pub boundary_fraction: f64,
+    /// Relative input perturbation that defines "at a status boundary": the CPU's own status
+    /// changes when torque, speed or tilt move by this much.
+    pub boundary_delta: f64,
+    /// Relative torque perturbation standing for the f32 path's own noise: the traction
+    /// kernel's measured worst deviation is ~4e-6 of the traction capacity per contact, the
+    /// roller balance sums two contacts and the transmitted force can be a third of the
+    /// capacity, hence 3e-5 of the torque. A point whose CPU output moves
+    /// by more than its tolerance under it is ill-conditioned for that output (near gross
+    /// slip the traction curve is flat, so the slip is extremely sensitive): counted and
+    /// reported, excluded from the worst-case gate, bounded by `ill_conditioned_fraction`.
+    pub noise_delta: f64,
+    /// Largest fraction of ill-conditioned points allowed.
+    pub ill_conditioned_fraction: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            efficiency_abs: 1e-4,
+            ratio_rel: 1e-5,
+            slip_abs: 1e-5,
+            slip_rel: 1e-3,
+            boundary_fraction: 0.01,
+            boundary_delta: 1e-4,
+            noise_delta: 3e-5,
+            ill_conditioned_fraction: 0.05,
+        }
+    }
+}
+
+/// A draw of `n` random jobs over `n/4 + 1` random designs (every design used by several
+/// jobs, so batches mix designs). Field ranges (all inside `design::RANGES`):
+/// R ∈ [0.02, 0.08] m, Y0/R ∈ [1.3, 2.2], γ ∈ [45, 70]°, r_a/R ∈ [0.6, 0.95],
+/// θ_lim ∈ [25, 40]°, E ∈ [150, 250] GPa, ν ∈ [0.25, 0.32], one of the fluid presets with
+/// η0 ×[0.7, 1.4], τ_L0 ×[0.8, 1.25], ζ ∈ [0.06, 0.1], cam lead ∈ [0.01, 0.03] m,
+/// preload 0 (half the designs) or ∈ [0, 2000] N, bearing c ∈ [0, 1e-4], e ∈ [0.9, 1.2],
+/// N_rc ∈ {2, 3}. Operating range: θ ∈ ±1.05 θ_lim (a few % past the limit on purpose),
+/// α, β ∈ ±0.2°, ω_E ∈ [50, 600] rad/s, T = 0 for 3 % of the jobs, else log-uniform in
+/// [1, 400] N·m (high torques on small cavities give gross slip).
+pub fn random_jobs(n: usize, seed: u64) -> (Vec<Design>, Vec<Job>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n_designs = n / 4 + 1;
+    let mut designs = Vec::with_capacity(n_designs);
+    for _ in 0..n_designs {
+        let mut d = Design::default();
+        let g = &mut d.geometry;
+        g.cavity_radius = rng.random_range(0.02..0.08);
+        g.torus_radius = g.cavity_radius * rng.random_range(1.3..2.2);
+        g.half_cone_angle_deg = rng.random_range(45.0..70.0);
+        g.roller_profile_radius = g.cavity_radius * rng.random_range(0.6..0.95);
+        g.theta_limit_deg = rng.random_range(25.0..40.0);
+        let m = &mut d.material;
+        m.disk_youngs_modulus = rng.random_range(150e9..250e9);
+        m.roller_youngs_modulus = rng.random_range(150e9..250e9);
+        m.disk_poisson = rng.random_range(0.25..0.32);
+        m.roller_poisson = rng.random_range(0.25..0.32);
+        let preset = Lubricant::PRESETS[rng.random_range(0..Lubricant::PRESETS.len())];
+        let mut l = Lubricant::preset(preset).unwrap_or_else(Lubricant::table3);
+        l.eta0 *= rng.random_range(0.7..1.4);
+        l.tau_l0 *= rng.random_range(0.8..1.25);
+        l.zeta = rng.random_range(0.06..0.1);
+        d.lubricant = l;
+        d.cam.lead = rng.random_range(0.01..0.03);
+        d.cam.preload = if rng.random_bool(0.5) {
+            0.0
+        } else {
+            rng.random_range(0.0..2000.0)
+        };
+        d.bearing.coefficient = rng.random_range(0.0..1e-4);
+        d.bearing.exponent = rng.random_range(0.9..1.2);
+        d.rollers_per_cavity = rng.random_range(2..=3);
+        designs.push(d);
+    }
+    let mut jobs = Vec::with_capacity(n);
+    for i in 0..n {
+        let di = (i % n_designs) as u32;
+        let d = &designs[di as usize];
+        let lim = d.theta_limit();
+        let torque = if rng.random_bool(0.03) {
+            0.0
+        } else {
+            (rng.random_range(0.0f64..(400.0f64).ln())).exp()
+        };
+        let deg = std::f64::consts::PI / 180.0;
+        jobs.push(Job {
+            design: di,
+            point: OperatingPoint {
+                theta: rng.random_range(-1.05..1.05) * lim,
+                alpha: rng.random_range(-0.2..0.2) * deg,
+                beta: rng.random_range(-0.2..0.2) * deg,
+                input_speed: rng.random_range(50.0..600.0),
+                input_torque: torque,
+            },
+        });
+    }
+    (designs, jobs)
+}
+
+/// Worst deviation of one output over the points where both backends say `ok`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Worst {
+    pub output: &'static str,
+    /// Largest |gpu − cpu|.
+    pub max_abs: f64,
+    /// Largest |gpu − cpu| / |cpu| (cpu ≠ 0).
+    pub max_rel: f64,
+    /// Largest deviation over its allowance (≤ 1 passes); null for informational outputs.
+    pub max_over_tolerance: Option<f64>,
+    /// Job index of the largest deviation over allowance (or of max_rel when informational).
+    pub worst_index: Option<usize>,
+    pub cpu_at_worst: f64,
+    pub gpu_at_worst: f64,
+}
+
+/// One status disagreement.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Disagreement {
+    pub index: usize,
+    pub cpu: Status,
+    pub gpu: Status,
+    /// The CPU's own status changes under a `boundary_delta` perturbation of the inputs.
+    pub at_boundary: bool,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Report {
+    pub points: usize,
+    pub tolerances: Tolerances,
+    /// CPU status histogram (ok, infeasible_geometry, gross_slip, no_load, not_converged).
+    pub cpu_status_counts: [usize; 5],
+    pub gpu_status_counts: [usize; 5],
+    pub both_ok: usize,
+    pub status_agree: usize,
+    pub boundary_disagreements: usize,
+    pub real_disagreements: usize,
+    pub disagreements: Vec<Disagreement>,
+    /// Points both backends solve `ok` whose outputs are ill-conditioned at f32 noise
+    /// (see `Tolerances::noise_delta`), with the outputs concerned.
+    pub ill_conditioned: Vec<(usize, Vec<&'static str>)>,
+    pub worst: Vec<Worst>,
+    pub pass: bool,
+    /// Why it failed, one line per reason.
+    pub failures: Vec<String>,
+}
+
+fn status_index(s: Status) -> usize {
+    s as u32 as usize
+}
+
+/// Does the CPU's status change when the inputs move by `delta` (relative)?
+fn at_boundary(design: &Design, op: &OperatingPoint, cfg: &SolverConfig, delta: f64, base: Status) -> bool {
+    let mut variants = Vec::new();
+    for f in [1.0 - delta, 1.0 + delta] {
+        variants.push(OperatingPoint {
+            input_torque: op.input_torque * f,
+            ..*op
+        });
+        variants.push(OperatingPoint {
+            input_speed: op.input_speed * f,
+            ..*op
+        });
+        variants.push(OperatingPoint {
+            theta: op.theta * f,
+            ..*op
+        });
+    }
+    // f32 rounding of the design constants also moves the geometry limits; a tilt at the
+    // limit is a boundary by construction.
+    let lim = design.theta_limit();
+    if (op.theta.abs() - lim).abs() <= delta * lim {
+        return true;
+    }
+    variants.iter().any(|v| solve(design, v, cfg).status != base)
+}
+
+struct Acc {
+    output: &'static str,
+    abs_tol: Option<(f64, f64)>, // (abs, rel) allowance; None = informational
+    rel_only: Option<f64>,
+    max_abs: f64,
+    max_rel: f64,
+    max_over: f64,
+    worst: Option<usize>,
+    at: (f64, f64),
+}
+
+impl Acc {
+    fn new(output: &'static str, abs_tol: Option<(f64, f64)>, rel_only: Option<f64>) -> Acc {
+        Acc {
+            output,
+            abs_tol,
+            rel_only,
+            max_abs: 0.0,
+            max_rel: 0.0,
+            max_over: 0.0,
+            worst: None,
+            at: (0.0, 0.0),
+        }
+    }
+
+    fn add(&mut self, i: usize, cpu: f64, gpu: f64) {
+        let d = (gpu - cpu).abs();
+        let d = if d.is_nan() { f64::INFINITY } else { d };
+        let rel = if cpu != 0.0 { d / cpu.abs() } else if d == 0.0 { 0.0 } else { f64::INFINITY };
+        self.max_abs = self.max_abs.max(d);
+        let informational = self.abs_tol.is_none() && self.rel_only.is_none();
+        if rel > self.max_rel {
+            self.max_rel = rel;
+            if informational {
+                self.worst = Some(i);
+                self.at = (cpu, gpu);
+            }
+        }
+        let over = if let Some((a, r)) = self.abs_tol {
+            d / (a + r * cpu.abs())
+        } else if let Some(r) = self.rel_only {
+            rel / r
+        } else {
+            return;
+        };
+        if over > self.max_over || self.worst.is_none() {
+            self.max_over = over;
+            self.worst = Some(i);
+            self.at = (cpu, gpu);
+        }
+    }
+
+    fn finish(self) -> Worst {
+        let gated = self.abs_tol.is_some() || self.rel_only.is_some();
+        Worst {
+            output: self.output,
+            max_abs: self.max_abs,
+            max_rel: self.max_rel,
+            max_over_tolerance: if gated { Some(self.max_over) } else { None },
+            worst_index: self.worst,
+            cpu_at_worst: self.at.0,
+            gpu_at_worst: self.at.1,
+        }
+    }
+}
+
+/// Compare the two backends' rows.
+pub fn compare(
+    designs: &[Design],
+    jobs: &[Job],
+    cpu: &[CavityResult],
+    gpu: &[CavityResult],
+    cfg: &SolverConfig,
+    tol: &Tolerances,
+) -> Report {
+    let mut cpu_counts = [0usize; 5];
+    let mut gpu_counts = [0usize; 5];
+    let mut disagreements = Vec::new();
+    let mut accs = vec![
+        Acc::new("efficiency", Some((tol.efficiency_abs, 0.0)), None),
+        Acc::new("ratio", None, Some(tol.ratio_rel)),
+        Acc::new("cr", Some((tol.slip_abs, tol.slip_rel)), None),
+        Acc::new("slip_in", Some((tol.slip_abs, tol.slip_rel)), None),
+        Acc::new("slip_out", Some((tol.slip_abs, tol.slip_rel)), None),
+        Acc::new("ratio_ideal", None, None),
+        Acc::new("output_torque", None, None),
+        Acc::new("loss_total", None, None),
+        Acc::new("input.p0", None, None),
+        Acc::new("input.film_thickness", None, None),
+        Acc::new("output.spin_pole_r", None, None),
+    ];
+    let mut both_ok = 0;
+    let mut agree = 0;
+    let mut ill_conditioned = Vec::new();
+    for (i, (c, g)) in cpu.iter().zip(gpu).enumerate() {
+        cpu_counts[status_index(c.status)] += 1;
+        gpu_counts[status_index(g.status)] += 1;
+        if c.status != g.status {
+            let j = &jobs[i];
+            let d = &designs[j.design as usize];
+            disagreements.push(Disagreement {
+                index: i,
+                cpu: c.status,
+                gpu: g.status,
+                at_boundary: at_boundary(d, &j.point, cfg, tol.boundary_delta, c.status),
+            });
+            continue;
+        }
+        agree += 1;
+        if c.status != Status::Ok {
+            continue;
+        }
+        both_ok += 1;
+        let j = &jobs[i];
+        let d = &designs[j.design as usize];
+        let over = |name: &str, cv: f64, gv: f64| -> bool {
+            let dv = (gv - cv).abs();
+            match name {
+                "efficiency" => dv > tol.efficiency_abs,
+                "ratio" => dv > tol.ratio_rel * cv.abs(),
+                _ => dv > tol.slip_abs + tol.slip_rel * cv.abs(),
+            }
+        };
+        let gated = [
+            ("efficiency", c.efficiency, g.efficiency),
+            ("ratio", c.ratio, g.ratio),
+            ("cr", c.cr, g.cr),
+            ("slip_in", c.slip_in, g.slip_in),
+            ("slip_out", c.slip_out, g.slip_out),
+        ];
+        let failing: Vec<&'static str> =
+            gated.iter().filter(|(n, cv, gv)| over(n, *cv, *gv)).map(|(n, _, _)| *n).collect();
+        if !failing.is_empty() {
+            // Is the CPU itself this sensitive at the f32 path's noise level?
+            let mut ill = Vec::new();
+            for f in [1.0 - tol.noise_delta, 1.0 + tol.noise_delta] {
+                let op = OperatingPoint {
+                    input_torque: j.point.input_torque * f,
+                    ..j.point
+                };
+                let p = solve(d, &op, cfg);
+                let pv = [p.efficiency, p.ratio, p.cr, p.slip_in, p.slip_out];
+                for ((n, cv, _), v) in gated.iter().zip(pv) {
+                    if failing.contains(n) && (p.status != Status::Ok || over(n, *cv, v)) && !ill.contains(n) {
+                        ill.push(*n);
+                    }
+                }
+            }
+            if ill.len() == failing.len() {
+                ill_conditioned.push((i, ill));
+                continue;
+            }
+        }
+        let vals = [
+            (c.efficiency, g.efficiency),
+            (c.ratio, g.ratio),
+            (c.cr, g.cr),
+            (c.slip_in, g.slip_in),
+            (c.slip_out, g.slip_out),
+            (c.ratio_ideal, g.ratio_ideal),
+            (c.output_torque, g.output_torque),
+            (c.losses.total(), g.losses.total()),
+            (c.input.p0, g.input.p0),
+            (c.input.film_thickness, g.input.film_thickness),
+            (c.output.spin_pole_r, g.output.spin_pole_r),
+        ];
+        for (acc, (cv, gv)) in accs.iter_mut().zip(vals) {
+            acc.add(i, cv, gv);
+        }
+    }
+    let worst: Vec<Worst> = accs.into_iter().map(Acc::finish).collect();
+    let boundary = disagreements.iter().filter(|d| d.at_boundary).count();
+    let real = disagreements.len() - boundary;
+    let mut failures = Vec::new();
+    for w in &worst {
+        if let Some(o) = w.max_over_tolerance {
+            if o > 1.0 {
+                failures.push(format!(
+                    "{}: worst deviation {:.3}× its tolerance at job {:?} (cpu {:e}, gpu {:e})",
+                    w.output, o, w.worst_index, w.cpu_at_worst, w.gpu_at_worst
+                ));
+            }
+        }
+    }
+    if real > 0 {
+        failures.push(format!("{real} status disagreements away from any status boundary"));
+    }
+    if (boundary as f64) > tol.boundary_fraction * cpu.len() as f64 {
+        failures.push(format!(
+            "{boundary} boundary disagreements exceed {:.2}% of {} points",
+            100.0 * tol.boundary_fraction,
+            cpu.len()
+        ));
+    }
+    if (ill_conditioned.len() as f64) > tol.ill_conditioned_fraction * cpu.len() as f64 {
+        failures.push(format!(
+            "{} ill-conditioned points exceed {:.2}% of {} points",
+            ill_conditioned.len(),
+            100.0 * tol.ill_conditioned_fraction,
+            cpu.len()
+        ));
+    }
+    if both_ok == 0 && !cpu.is_empty() {
+        failures.push("no point solved ok on both backends: nothing was compared".into());
+    }
+    Report {
+        points: cpu.len(),
+        tolerances: *tol,
+        cpu_status_counts: cpu_counts,
+        gpu_status_counts: gpu_counts,
+        both_ok,
+        status_agree: agree,
+        boundary_disagreements: boundary,
+        real_disagreements: real,
+        disagreements,
+        ill_conditioned,
+        worst,
+        pass: failures.is_empty(),
+        failures,
+    }
+}
+
+impl Report {
+    /// Human summary.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write;
+        let mut s = String::new();
+        let names = ["ok", "infeasible", "gross_slip", "no_load", "not_conv"];
+        let _ = writeln!(s, "points {}  both ok {}  status agree {}", self.points, self.both_ok, self.status_agree);
+        let hist = |c: &[usize; 5]| {
+            names
+                .iter()
+                .zip(c)
+                .map(|(n, v)| format!("{n} {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let _ = writeln!(s, "cpu statuses: {}", hist(&self.cpu_status_counts));
+        let _ = writeln!(s, "gpu statuses: {}", hist(&self.gpu_status_counts));
+        let _ = writeln!(
+            s,
+            "status disagreements: {} at a status boundary, {} elsewhere",
+            self.boundary_disagreements, self.real_disagreements
+        );
+        for d in self.disagreements.iter().take(10) {
+            let _ = writeln!(
+                s,
+                "  job {}: cpu {} gpu {}{}",
+                d.index,
+                d.cpu,
+                d.gpu,
+                if d.at_boundary { " (boundary)" } else { "" }
+            );
+        }
+        let _ = writeln!(
+            s,
+            "ill-conditioned at f32 noise (CPU output moves past its tolerance under torque ×(1 ± {:e})): {}",
+            self.tolerances.noise_delta,
+            self.ill_conditioned.len()
+        );
+        for (i, outs) in self.ill_conditioned.iter().take(10) {
+            let _ = writeln!(s, "  job {i}: {}", outs.join(", "));
+        }
+        let _ = writeln!(s, "worst over the remaining both-ok points:");
+        let _ = writeln!(s, "{:<22} {:>12} {:>12} {:>12}  worst job", "output", "max |d|", "max rel", "/ tol");
+        for w in &self.worst {
+            let over = w.max_over_tolerance.map_or("-".to_string(), |o| format!("{o:.3}"));
+            let _ = writeln!(
+                s,
+                "{:<22} {:>12.3e} {:>12.3e} {:>12}  {:?} (cpu {:.9e}, gpu {:.9e})",
+                w.output, w.max_abs, w.max_rel, over, w.worst_index, w.cpu_at_worst, w.gpu_at_worst
+            );
+        }
+        let _ = writeln!(s, "{}", if self.pass { "PASS" } else { "FAIL" });
+        for f in &self.failures {
+            let _ = writeln!(s, "  {f}");
+        }
+        s
+    }
+}

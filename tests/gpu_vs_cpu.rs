@@ -1,0 +1,352 @@
+//! The f32 GPU path against the f64 CPU reference, kernel by kernel and for the full solve.
+//!
+//! Without an adapter these tests print a loud SKIPPED line and return, unless
+//! TCVT_REQUIRE_GPU=1 (CI, with lavapipe installed), where they fail.
+//! On failure each test writes both backends' outputs to `test-output/` (git-ignored).
+
+use std::fmt::Debug;
+use std::path::PathBuf;
+use tcvt::batch::{solve_cpu, Solver};
+use tcvt::design::Design;
+use tcvt::gpu::layout::{DesignGpu, HertzIn, JobGpu, LubricantIn, TractionIn};
+use tcvt::gpu::validate::{compare, random_jobs, Tolerances};
+use tcvt::gpu::GpuContext;
+use tcvt::physics::contact::{equivalent_modulus, hertz};
+use tcvt::physics::geometry::{cavity_geometry, Attitude};
+use tcvt::physics::lubricant::{film_thickness, limiting_shear_stress, ln_viscosity, shear_stress};
+use tcvt::physics::traction::{classify, traction, traction_capacity, ContactState, RuleKind};
+use tcvt::physics::{solve, OperatingPoint, SolverConfig, Status};
+
+fn context(test: &str) -> Option<GpuContext> {
+    match GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) => {
+            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("{test}: TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n");
+            None
+        }
+    }
+}
+
+/// Write both outputs for inspection and return the path.
+fn dump(name: &str, cpu: &impl Debug, gpu: &impl Debug) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("test-output");
+    let _ = std::fs::create_dir_all(&dir);
+    let path = dir.join(format!("{name}.txt"));
+    let _ = std::fs::write(&path, format!("CPU (f64):\n{cpu:#?}\n\nGPU (f32):\n{gpu:#?}\n"));
+    path
+}
+
+fn rel(cpu: f64, gpu: f64, floor: f64) -> f64 {
+    (gpu - cpu).abs() / cpu.abs().max(floor)
+}
+
+/// Track the worst relative deviation of named fields.
+struct Worst {
+    what: String,
+    value: f64,
+    index: usize,
+}
+
+impl Worst {
+    fn new() -> Worst {
+        Worst {
+            what: String::new(),
+            value: 0.0,
+            index: 0,
+        }
+    }
+    fn add(&mut self, what: &str, index: usize, v: f64) {
+        let v = if v.is_nan() { f64::INFINITY } else { v };
+        if v > self.value {
+            self.value = v;
+            self.what = what.to_string();
+            self.index = index;
+        }
+    }
+}
+
+#[test]
+fn geometry_kernel_matches_cpu() {
+    let Some(ctx) = context("geometry_kernel_matches_cpu") else { return };
+    let (designs, jobs) = random_jobs(4000, 11);
+    let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
+    let gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
+    let gpu = tcvt::gpu::geometry(&ctx.device, &ctx.queue, &table, &gjobs).expect("geometry kernel");
+    let mut cpu = Vec::new();
+    let mut worst = Worst::new();
+    let mut status_mismatch = Vec::new();
+    for (i, (j, g)) in jobs.iter().zip(&gpu).enumerate() {
+        let d = &designs[j.design as usize];
+        let att = Attitude {
+            theta: j.point.theta,
+            alpha: j.point.alpha,
+            beta: j.point.beta,
+        };
+        let c = cavity_geometry(d, att);
+        match &c {
+            Ok(c) => {
+                if g.status != 0 {
+                    status_mismatch.push(i);
+                } else {
+                    worst.add("ratio_ideal", i, rel(c.ratio_ideal(), g.ratio_ideal as f64, 0.0));
+                    for (name, cc, gc) in [("input", &c.input, &g.input), ("output", &c.output, &g.output)] {
+                        worst.add(&format!("{name}.height"), i, rel(cc.height(), gc.height as f64, 0.0));
+                        worst.add(&format!("{name}.zx"), i, rel(cc.z.x, gc.zx as f64, 1.0));
+                        worst.add(&format!("{name}.phi"), i, rel(cc.phi, gc.phi as f64, 1.0));
+                        worst.add(&format!("{name}.rx"), i, rel(cc.rx, gc.rx as f64, 0.0));
+                        worst.add(&format!("{name}.ry"), i, rel(cc.ry, gc.ry as f64, 0.0));
+                        worst.add(&format!("{name}.sin_delta"), i, rel(cc.sin_delta, gc.sin_delta as f64, 0.0));
+                    }
+                }
+            }
+            Err(_) => {
+                // At the tilt limit f32 rounding may flip the status: allow only there.
+                let lim = d.theta_limit();
+                if g.status == 0 && (j.point.theta.abs() - lim).abs() > 1e-6 * lim {
+                    status_mismatch.push(i);
+                }
+            }
+        }
+        cpu.push(c);
+    }
+    if worst.value > 2e-5 || !status_mismatch.is_empty() {
+        let p = dump("geometry", &cpu, &gpu);
+        panic!(
+            "geometry: worst {} rel {:e} at job {}; status mismatches {:?}; outputs in {}",
+            worst.what,
+            worst.value,
+            worst.index,
+            &status_mismatch[..status_mismatch.len().min(10)],
+            p.display()
+        );
+    }
+    eprintln!("geometry: worst {} rel {:e} at job {}", worst.what, worst.value, worst.index);
+}
+
+#[test]
+fn hertz_kernel_matches_cpu() {
+    let Some(ctx) = context("hertz_kernel_matches_cpu") else { return };
+    let e_prime = equivalent_modulus(210e9, 0.3, 200e9, 0.29);
+    let mut inputs = Vec::new();
+    let mut cpu = Vec::new();
+    for i in 0..=400 {
+        let alpha_r = 1.0 + i as f64 * 0.05; // 1 … 21
+        for &q in &[50.0, 3e3, 4e4] {
+            let rx = 0.01 + 0.00005 * i as f64;
+            let ry = alpha_r * rx;
+            inputs.push(HertzIn {
+                q: q as f32,
+                rx: rx as f32,
+                ry: ry as f32,
+                e_prime: e_prime as f32,
+            });
+            cpu.push(hertz(q, rx, ry, e_prime));
+        }
+    }
+    let gpu = tcvt::gpu::hertz(&ctx.device, &ctx.queue, &inputs).expect("hertz kernel");
+    let mut worst = Worst::new();
+    for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        worst.add("a", i, rel(c.a, g.a as f64, 0.0));
+        worst.add("b", i, rel(c.b, g.b as f64, 0.0));
+        worst.add("p0", i, rel(c.p0, g.p0 as f64, 0.0));
+        worst.add("k", i, rel(c.k, g.k as f64, 0.0));
+    }
+    if worst.value > 1e-5 {
+        let p = dump("hertz", &cpu, &gpu);
+        panic!(
+            "hertz: worst {} rel {:e} at {}; outputs in {}",
+            worst.what,
+            worst.value,
+            worst.index,
+            p.display()
+        );
+    }
+    eprintln!("hertz: worst {} rel {:e} at {}", worst.what, worst.value, worst.index);
+}
+
+#[test]
+fn lubricant_kernel_matches_cpu() {
+    let Some(ctx) = context("lubricant_kernel_matches_cpu") else { return };
+    let (designs, _) = random_jobs(40, 5);
+    let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
+    let e_prime = |d: &Design| {
+        let m = &d.material;
+        equivalent_modulus(m.disk_youngs_modulus, m.disk_poisson, m.roller_youngs_modulus, m.roller_poisson)
+    };
+    let mut inputs = Vec::new();
+    let mut cpu = Vec::new();
+    let mut n = 0usize;
+    for (di, d) in designs.iter().enumerate() {
+        for ip in 0..30 {
+            let p = ip as f64 * 1e8; // 0 … 2.9 GPa
+            for &v in &[1e-9, 1e-6, 1e-4, 1e-2, 1.0] {
+                n += 1;
+                let h = 1e-8 * (1.0 + (n % 50) as f64);
+                let vf = 2.0 + (n % 37) as f64;
+                let rx = 0.005 + 1e-4 * (n % 100) as f64;
+                let q = 100.0 + 97.0 * (n % 200) as f64;
+                let k = 1.0 + 0.05 * (n % 120) as f64;
+                let l = &d.lubricant;
+                inputs.push(LubricantIn {
+                    design: di as u32,
+                    p: p as f32,
+                    v: v as f32,
+                    h: h as f32,
+                    vf: vf as f32,
+                    rx: rx as f32,
+                    q: q as f32,
+                    k: k as f32,
+                });
+                cpu.push((
+                    ln_viscosity(l, p),
+                    limiting_shear_stress(l, p),
+                    shear_stress(l, p, v, h),
+                    film_thickness(l, vf, rx, q, e_prime(d), k),
+                ));
+            }
+        }
+    }
+    let gpu = tcvt::gpu::lubricant(&ctx.device, &ctx.queue, &table, &inputs).expect("lubricant kernel");
+    let mut worst = Worst::new();
+    for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        worst.add("ln_viscosity (abs)", i, (c.0 - g.ln_viscosity as f64).abs() / 10.0);
+        worst.add("limiting_shear_stress", i, rel(c.1, g.limiting_shear_stress as f64, 0.0));
+        worst.add("shear_stress", i, rel(c.2, g.shear_stress as f64, 1e-30));
+        worst.add("film_thickness", i, rel(c.3, g.film_thickness as f64, 0.0));
+        assert!(g.viscosity.is_finite(), "viscosity overflowed at {i}");
+    }
+    if worst.value > 2e-5 {
+        let p = dump("lubricant", &cpu, &gpu);
+        panic!(
+            "lubricant: worst {} {:e} at {}; outputs in {}",
+            worst.what,
+            worst.value,
+            worst.index,
+            p.display()
+        );
+    }
+    eprintln!("lubricant: worst {} {:e} at {}", worst.what, worst.value, worst.index);
+}
+
+/// Contact states as the solver meets them: the converged contacts of CPU solves, plus
+/// the same states at other slips (bracket walk) so all three rules are exercised.
+fn traction_states(designs: &[Design], n: usize) -> Vec<(u32, ContactState)> {
+    let (ds, jobs) = random_jobs(n, 21);
+    assert_eq!(ds.len(), designs.len());
+    let cfg = SolverConfig::default();
+    let mut out = Vec::new();
+    for j in &jobs {
+        let r = solve(&designs[j.design as usize], &j.point, &cfg);
+        if r.status != Status::Ok {
+            continue;
+        }
+        for c in [&r.input, &r.output] {
+            for &f in &[1.0, 0.0, 5.0, 40.0, -3.0] {
+                out.push((
+                    j.design,
+                    ContactState {
+                        a: c.a,
+                        b: c.b,
+                        p0: c.p0,
+                        film: c.film_thickness,
+                        v_slip: c.v_slip * f + if f == 0.0 { 1e-3 } else { 0.0 },
+                        v_side: c.v_side,
+                        omega_spin: c.omega_spin,
+                    },
+                ));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn traction_kernel_matches_cpu() {
+    let Some(ctx) = context("traction_kernel_matches_cpu") else { return };
+    let (designs, _) = random_jobs(300, 21);
+    let states = traction_states(&designs, 300);
+    let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
+    let cfg = SolverConfig::default();
+    let inputs: Vec<TractionIn> = states
+        .iter()
+        .map(|(d, s)| TractionIn {
+            design: *d,
+            a: s.a as f32,
+            b: s.b as f32,
+            p0: s.p0 as f32,
+            film: s.film as f32,
+            v_slip: s.v_slip as f32,
+            v_side: s.v_side as f32,
+            omega_spin: s.omega_spin as f32,
+        })
+        .collect();
+    let gpu = tcvt::gpu::traction(&ctx.device, &ctx.queue, &table, &inputs, &cfg.rule).expect("traction kernel");
+    let mut worst = Worst::new();
+    let mut cpu = Vec::new();
+    let mut kinds = [0usize; 4];
+    for (i, ((d, s), g)) in states.iter().zip(&gpu).enumerate() {
+        let t = traction(&designs[*d as usize].lubricant, s, &cfg.rule);
+        let kind = classify(s).0;
+        kinds[match kind {
+            RuleKind::Rest => 0,
+            RuleKind::Inside => 1,
+            RuleKind::Outside => 2,
+            RuleKind::Far => 3,
+        }] += 1;
+        // Scale: the traction capacity ∫τ_L dA (as the CPU's convergence tests), and the
+        // capacity times the semi-axis b for the moment.
+        let f = traction_capacity(&designs[*d as usize].lubricant, s);
+        worst.add("fx", i, (t.fx - g.fx as f64).abs() / f);
+        worst.add("fy", i, (t.fy - g.fy as f64).abs() / f);
+        worst.add("mz", i, (t.mz - g.mz as f64).abs() / (f * s.b));
+        cpu.push((kind, t));
+    }
+    assert!(kinds[1] > 0 && kinds[2] > 0 && kinds[3] > 0, "rule mix {kinds:?}");
+    if worst.value > 2e-5 {
+        let p = dump("traction", &cpu, &gpu);
+        panic!(
+            "traction: worst {} {:e} (of the capacity) at {}; rules {:?}; outputs in {}",
+            worst.what,
+            worst.value,
+            worst.index,
+            kinds,
+            p.display()
+        );
+    }
+    eprintln!(
+        "traction: {} integrals, rules (rest, inside, outside, far) {:?}, worst {} {:e} at {}",
+        states.len(),
+        kinds,
+        worst.what,
+        worst.value,
+        worst.index
+    );
+}
+
+#[test]
+fn full_solve_matches_cpu_on_10k_points() {
+    let Some(ctx) = context("full_solve_matches_cpu_on_10k_points") else { return };
+    let solver = Solver::gpu(ctx).expect("GPU solver");
+    let (designs, jobs) = random_jobs(10_000, 2026);
+    let cfg = solver.config().clone();
+    let cpu = solve_cpu(&designs, &jobs, &cfg);
+    let gpu = solver.solve(&designs, &jobs).expect("GPU solve");
+    let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
+    eprintln!("{}", report.summary());
+    if !report.pass {
+        let idx: Vec<usize> = report
+            .worst
+            .iter()
+            .filter_map(|w| w.worst_index)
+            .chain(report.disagreements.iter().map(|d| d.index).take(20))
+            .collect();
+        let pick = |rows: &[tcvt::CavityResult]| -> Vec<(usize, OperatingPoint, tcvt::CavityResult)> {
+            idx.iter().map(|&i| (i, jobs[i].point, rows[i])).collect()
+        };
+        let p = dump("full_solve", &pick(&cpu), &pick(&gpu));
+        panic!("full solve: {:?}; worst rows in {}", report.failures, p.display());
+    }
+}
