@@ -29,14 +29,28 @@ enum Command {
     Validate(cli::validate::ValidateArgs),
     /// Cavity solves/s and traction integrals/s: CPU 1 thread, CPU all threads, GPU.
     Bench(cli::bench::BenchArgs),
+    /// Print a design file (the paper's Table 3 by default) to copy and edit.
+    Design(cli::design::DesignArgs),
 }
 
-fn main() -> anyhow::Result<()> {
+fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            // One readable chain of causes, whatever RUST_BACKTRACE says.
+            eprintln!("tcvt: error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Point(a) => cli::point::run(a),
         Command::Info(a) => cli::info::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::Design(a) => cli::design::run(a),
     }
 }

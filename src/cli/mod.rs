@@ -1,6 +1,7 @@
 //! The command line's verbs, one module each. `anyhow` lives here and in main.rs only.
 
 pub mod bench;
+pub mod design;
 pub mod info;
 pub mod point;
 pub mod validate;
