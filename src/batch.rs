@@ -126,7 +126,10 @@ impl Solver {
     pub fn device_name(&self) -> String {
         match &self.backend {
             Backend::Cpu => format!("CPU f64 reference, {} threads", rayon::current_num_threads()),
-            Backend::Gpu(g) => format!("{} ({}, {}) f32", g.ctx.summary.name, g.ctx.summary.backend, g.ctx.summary.device_type),
+            Backend::Gpu(g) => format!(
+                "{} ({}, {}) f32",
+                g.ctx.summary.name, g.ctx.summary.backend, g.ctx.summary.device_type
+            ),
         }
     }
 

@@ -6,11 +6,11 @@
 
 use std::fmt::Debug;
 use std::path::PathBuf;
-use tcvt::batch::{solve_cpu, Solver};
+use tcvt::batch::solve_cpu;
 use tcvt::design::Design;
 use tcvt::gpu::layout::{DesignGpu, HertzIn, JobGpu, LubricantIn, TractionIn};
 use tcvt::gpu::validate::{compare, random_jobs, Tolerances};
-use tcvt::gpu::GpuContext;
+use tcvt::gpu::{GpuContext, GpuSolver};
 use tcvt::physics::contact::{equivalent_modulus, hertz};
 use tcvt::physics::geometry::{cavity_geometry, Attitude};
 use tcvt::physics::lubricant::{film_thickness, limiting_shear_stress, ln_viscosity, shear_stress};
@@ -24,7 +24,9 @@ fn context(test: &str) -> Option<GpuContext> {
             if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
                 panic!("{test}: TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            eprintln!("\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n");
+            eprintln!(
+                "\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n"
+            );
             None
         }
     }
@@ -70,7 +72,9 @@ impl Worst {
 
 #[test]
 fn geometry_kernel_matches_cpu() {
-    let Some(ctx) = context("geometry_kernel_matches_cpu") else { return };
+    let Some(ctx) = context("geometry_kernel_matches_cpu") else {
+        return;
+    };
     let (designs, jobs) = random_jobs(4000, 11);
     let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
     let gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
@@ -93,12 +97,20 @@ fn geometry_kernel_matches_cpu() {
                 } else {
                     worst.add("ratio_ideal", i, rel(c.ratio_ideal(), g.ratio_ideal as f64, 0.0));
                     for (name, cc, gc) in [("input", &c.input, &g.input), ("output", &c.output, &g.output)] {
-                        worst.add(&format!("{name}.height"), i, rel(cc.height(), gc.height as f64, 0.0));
+                        worst.add(
+                            &format!("{name}.height"),
+                            i,
+                            rel(cc.height(), gc.height as f64, 0.0),
+                        );
                         worst.add(&format!("{name}.zx"), i, rel(cc.z.x, gc.zx as f64, 1.0));
                         worst.add(&format!("{name}.phi"), i, rel(cc.phi, gc.phi as f64, 1.0));
                         worst.add(&format!("{name}.rx"), i, rel(cc.rx, gc.rx as f64, 0.0));
                         worst.add(&format!("{name}.ry"), i, rel(cc.ry, gc.ry as f64, 0.0));
-                        worst.add(&format!("{name}.sin_delta"), i, rel(cc.sin_delta, gc.sin_delta as f64, 0.0));
+                        worst.add(
+                            &format!("{name}.sin_delta"),
+                            i,
+                            rel(cc.sin_delta, gc.sin_delta as f64, 0.0),
+                        );
                     }
                 }
             }
@@ -123,12 +135,17 @@ fn geometry_kernel_matches_cpu() {
             p.display()
         );
     }
-    eprintln!("geometry: worst {} rel {:e} at job {}", worst.what, worst.value, worst.index);
+    eprintln!(
+        "geometry: worst {} rel {:e} at job {}",
+        worst.what, worst.value, worst.index
+    );
 }
 
 #[test]
 fn hertz_kernel_matches_cpu() {
-    let Some(ctx) = context("hertz_kernel_matches_cpu") else { return };
+    let Some(ctx) = context("hertz_kernel_matches_cpu") else {
+        return;
+    };
     let e_prime = equivalent_modulus(210e9, 0.3, 200e9, 0.29);
     let mut inputs = Vec::new();
     let mut cpu = Vec::new();
@@ -164,17 +181,27 @@ fn hertz_kernel_matches_cpu() {
             p.display()
         );
     }
-    eprintln!("hertz: worst {} rel {:e} at {}", worst.what, worst.value, worst.index);
+    eprintln!(
+        "hertz: worst {} rel {:e} at {}",
+        worst.what, worst.value, worst.index
+    );
 }
 
 #[test]
 fn lubricant_kernel_matches_cpu() {
-    let Some(ctx) = context("lubricant_kernel_matches_cpu") else { return };
+    let Some(ctx) = context("lubricant_kernel_matches_cpu") else {
+        return;
+    };
     let (designs, _) = random_jobs(40, 5);
     let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
     let e_prime = |d: &Design| {
         let m = &d.material;
-        equivalent_modulus(m.disk_youngs_modulus, m.disk_poisson, m.roller_youngs_modulus, m.roller_poisson)
+        equivalent_modulus(
+            m.disk_youngs_modulus,
+            m.disk_poisson,
+            m.roller_youngs_modulus,
+            m.roller_poisson,
+        )
     };
     let mut inputs = Vec::new();
     let mut cpu = Vec::new();
@@ -212,8 +239,16 @@ fn lubricant_kernel_matches_cpu() {
     let gpu = tcvt::gpu::lubricant(&ctx.device, &ctx.queue, &table, &inputs).expect("lubricant kernel");
     let mut worst = Worst::new();
     for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
-        worst.add("ln_viscosity (abs)", i, (c.0 - g.ln_viscosity as f64).abs() / 10.0);
-        worst.add("limiting_shear_stress", i, rel(c.1, g.limiting_shear_stress as f64, 0.0));
+        worst.add(
+            "ln_viscosity (abs)",
+            i,
+            (c.0 - g.ln_viscosity as f64).abs() / 10.0,
+        );
+        worst.add(
+            "limiting_shear_stress",
+            i,
+            rel(c.1, g.limiting_shear_stress as f64, 0.0),
+        );
         worst.add("shear_stress", i, rel(c.2, g.shear_stress as f64, 1e-30));
         worst.add("film_thickness", i, rel(c.3, g.film_thickness as f64, 0.0));
         assert!(g.viscosity.is_finite(), "viscosity overflowed at {i}");
@@ -228,7 +263,10 @@ fn lubricant_kernel_matches_cpu() {
             p.display()
         );
     }
-    eprintln!("lubricant: worst {} {:e} at {}", worst.what, worst.value, worst.index);
+    eprintln!(
+        "lubricant: worst {} {:e} at {}",
+        worst.what, worst.value, worst.index
+    );
 }
 
 /// Contact states as the solver meets them: the converged contacts of CPU solves, plus
@@ -265,7 +303,9 @@ fn traction_states(designs: &[Design], n: usize) -> Vec<(u32, ContactState)> {
 
 #[test]
 fn traction_kernel_matches_cpu() {
-    let Some(ctx) = context("traction_kernel_matches_cpu") else { return };
+    let Some(ctx) = context("traction_kernel_matches_cpu") else {
+        return;
+    };
     let (designs, _) = random_jobs(300, 21);
     let states = traction_states(&designs, 300);
     let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
@@ -283,7 +323,8 @@ fn traction_kernel_matches_cpu() {
             omega_spin: s.omega_spin as f32,
         })
         .collect();
-    let gpu = tcvt::gpu::traction(&ctx.device, &ctx.queue, &table, &inputs, &cfg.rule).expect("traction kernel");
+    let gpu =
+        tcvt::gpu::traction(&ctx.device, &ctx.queue, &table, &inputs, &cfg.rule).expect("traction kernel");
     let mut worst = Worst::new();
     let mut cpu = Vec::new();
     let mut kinds = [0usize; 4];
@@ -328,12 +369,18 @@ fn traction_kernel_matches_cpu() {
 
 #[test]
 fn full_solve_matches_cpu_on_10k_points() {
-    let Some(ctx) = context("full_solve_matches_cpu_on_10k_points") else { return };
-    let solver = Solver::gpu(ctx).expect("GPU solver");
+    let Some(ctx) = context("full_solve_matches_cpu_on_10k_points") else {
+        return;
+    };
+    // The default rule: with a coarse rule the edge-graded quadrature's own error is large
+    // and its f32/f64 node placements differ, which swamps the comparison (measured: 32 x 12
+    // gives efficiency deviations of 2.5e-3). The 10,000 CPU reference solves dominate the
+    // runtime (about 75 s on 2 shared cores, the GPU part about 50 s on lavapipe).
+    let cfg = SolverConfig::default();
+    let solver = GpuSolver::new(ctx).expect("GPU solver");
     let (designs, jobs) = random_jobs(10_000, 2026);
-    let cfg = solver.config().clone();
     let cpu = solve_cpu(&designs, &jobs, &cfg);
-    let gpu = solver.solve(&designs, &jobs).expect("GPU solve");
+    let gpu = solver.solve(&designs, &jobs, &cfg).expect("GPU solve");
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
     eprintln!("{}", report.summary());
     if !report.pass {

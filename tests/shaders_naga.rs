@@ -29,7 +29,12 @@ fn every_kernel_parses_and_validates() {
             .find(|e| e.name == "main")
             .unwrap_or_else(|| panic!("{}: no entry point main", kernel.name()));
         assert_eq!(ep.stage, naga::ShaderStage::Compute, "{}", kernel.name());
-        assert_eq!(ep.workgroup_size, [tcvt::gpu::WORKGROUP_SIZE, 1, 1], "{}", kernel.name());
+        assert_eq!(
+            ep.workgroup_size,
+            [tcvt::gpu::WORKGROUP_SIZE, 1, 1],
+            "{}",
+            kernel.name()
+        );
     }
 }
 
@@ -80,7 +85,10 @@ fn pod_mirrors_match_naga_layouts() {
                 continue;
             }
             let Some((_, size, fields)) = mirrors.iter().find(|(n, _, _)| *n == name) else {
-                panic!("{}: WGSL struct {name} has no Rust mirror in gpu::layout", kernel.name());
+                panic!(
+                    "{}: WGSL struct {name} has no Rust mirror in gpu::layout",
+                    kernel.name()
+                );
             };
             assert_eq!(layouter[handle].size, span);
             assert_eq!(span as usize, *size, "{name}: WGSL size {span} vs Rust {size}");
@@ -95,6 +103,9 @@ fn pod_mirrors_match_naga_layouts() {
         }
     }
     for (name, _, _) in &mirrors {
-        assert!(checked.contains(*name), "Rust mirror {name} matches no WGSL struct");
+        assert!(
+            checked.contains(*name),
+            "Rust mirror {name} matches no WGSL struct"
+        );
     }
 }

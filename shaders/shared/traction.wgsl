@@ -136,10 +136,8 @@ fn edge_on(d: DesignGpu, s: TractionState, c_edge: f32, v_edge: f32, len: f32) -
         return edge_identity();
     }
     let scale = s.p0 * c_edge * len;
-    let u_star = tr.p_star / scale;
-    if (!(u_star > 0.0 && u_star < 1.0)) {
-        return edge_identity();
-    }
+    // Clamped rather than switched off past the ray's end (continuous from ray to ray).
+    let u_star = clamp(tr.p_star / scale, 0.0, 1.0);
     return edge_sinh(u_star, clamp(1.0 / (scale * tr.dq_dp), 1e-9, 1.0));
 }
 
@@ -160,6 +158,7 @@ fn pole_zone_radius(d: DesignGpu, s: TractionState, p_pole: f32, speed_per_rho: 
 }
 
 const POLE_ZONE_MIN: f32 = 1e-4;
+const ANGLE_WIDTH: f32 = 3.0;
 
 fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {
     var acc = vec3<f32>(0.0);
@@ -169,7 +168,9 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
     let p_pole = s.p0 * sqrt(max(one_m_p2, 0.0));
     let phi_n = atan2(vp, up);
     let pm = sqrt(p2);
-    let amap = edge_sinh(0.0, min(sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
+    let amap = edge_sinh(0.0, min(ANGLE_WIDTH * sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
+    // The pole-zone panel is switched on per state (physics::traction, `zone_on`).
+    let zone_on = pole_zone_radius(d, s, p_pole, speed_scale * min(s.a, s.b)) > POLE_ZONE_MIN;
     for (var side_i = 0u; side_i < 2u; side_i++) {
         let side = select(1.0, -1.0, side_i == 0u);
         for (var ja = 0u; ja < params.n_half; ja++) {
@@ -191,8 +192,9 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
             var s0 = 0.0;
             var s1 = 0.0;
             var u_len = 1.0;
-            if (rho_zone > POLE_ZONE_MIN * rho_max) {
-                let rho_a = min(8.0 * rho_zone, 0.5 * rho_max);
+            if (zone_on) {
+                // A smooth min(8 ρ_zone, ρ_max / 2).
+                let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
                 u_len = sqrt(1.0 - rho_a / rho_max);
                 for (var i = 0u; i < params.n_radial; i++) {
                     let rho = rho_a * node_radial_x(i);

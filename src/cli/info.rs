@@ -30,9 +30,16 @@ pub fn run(args: InfoArgs) -> Result<()> {
         println!("wgpu sees no adapter (install a Vulkan driver, e.g. mesa-vulkan-drivers for lavapipe)");
     }
     for (i, s) in summaries.iter().enumerate() {
-        let mark = if Some(i) == chosen { "  <- auto picks this one" } else { "" };
+        let mark = if Some(i) == chosen {
+            "  <- auto picks this one"
+        } else {
+            ""
+        };
         println!("[{i}] {}{mark}", s.name);
-        println!("    backend {}  type {}  driver {} {}", s.backend, s.device_type, s.driver, s.driver_info);
+        println!(
+            "    backend {}  type {}  driver {} {}",
+            s.backend, s.device_type, s.driver, s.driver_info
+        );
         println!(
             "    max_storage_buffer_binding_size {} B  max_buffer_size {} B",
             s.max_storage_buffer_binding_size, s.max_buffer_size

@@ -34,7 +34,14 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     let t = Instant::now();
     let gpu_rows = gpu.solve(&designs, &jobs)?;
     let gpu_s = t.elapsed().as_secs_f64();
-    let report = compare(&designs, &jobs, &cpu_rows, &gpu_rows, &cfg, &Tolerances::default());
+    let report = compare(
+        &designs,
+        &jobs,
+        &cpu_rows,
+        &gpu_rows,
+        &cfg,
+        &Tolerances::default(),
+    );
     if args.json {
         let v = serde_json::json!({
             "adapter": gpu.device_name(),

@@ -93,144 +93,124 @@ gpu_struct!(
     }
 );
 
-gpu_struct!(
-    ContactGeo {
-        height: f32,
-        px: f32,
-        zx: f32,
-        phi: f32,
-        rx: f32,
-        ry: f32,
-        sin_delta: f32,
-        _pad0: f32,
-    }
-);
+gpu_struct!(ContactGeo {
+    height: f32,
+    px: f32,
+    zx: f32,
+    phi: f32,
+    rx: f32,
+    ry: f32,
+    sin_delta: f32,
+    _pad0: f32,
+});
 
-gpu_struct!(
-    GeometryOut {
-        status: u32,
-        ratio_ideal: f32,
-        g: f32,
-        _pad0: f32,
-        input: ContactGeo,
-        output: ContactGeo,
-    }
-);
+gpu_struct!(GeometryOut {
+    status: u32,
+    ratio_ideal: f32,
+    g: f32,
+    _pad0: f32,
+    input: ContactGeo,
+    output: ContactGeo,
+});
 
-gpu_struct!(
-    HertzIn {
-        q: f32,
-        rx: f32,
-        ry: f32,
-        e_prime: f32,
-    }
-);
+gpu_struct!(HertzIn {
+    q: f32,
+    rx: f32,
+    ry: f32,
+    e_prime: f32,
+});
 
-gpu_struct!(
-    HertzOut {
-        a: f32,
-        b: f32,
-        p0: f32,
-        k: f32,
-    }
-);
+gpu_struct!(HertzOut {
+    a: f32,
+    b: f32,
+    p0: f32,
+    k: f32,
+});
 
-gpu_struct!(
-    LubricantIn {
-        design: u32,
-        p: f32,
-        v: f32,
-        h: f32,
-        vf: f32,
-        rx: f32,
-        q: f32,
-        k: f32,
-    }
-);
+gpu_struct!(LubricantIn {
+    design: u32,
+    p: f32,
+    v: f32,
+    h: f32,
+    vf: f32,
+    rx: f32,
+    q: f32,
+    k: f32,
+});
 
-gpu_struct!(
-    LubricantOut {
-        ln_viscosity: f32,
-        viscosity: f32,
-        limiting_shear_stress: f32,
-        shear_stress: f32,
-        film_thickness: f32,
-        _pad0: f32,
-        _pad1: f32,
-        _pad2: f32,
-    }
-);
+gpu_struct!(LubricantOut {
+    ln_viscosity: f32,
+    viscosity: f32,
+    limiting_shear_stress: f32,
+    shear_stress: f32,
+    film_thickness: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+});
 
-gpu_struct!(
-    TractionIn {
-        design: u32,
-        a: f32,
-        b: f32,
-        p0: f32,
-        film: f32,
-        v_slip: f32,
-        v_side: f32,
-        omega_spin: f32,
-    }
-);
+gpu_struct!(TractionIn {
+    design: u32,
+    a: f32,
+    b: f32,
+    p0: f32,
+    film: f32,
+    v_slip: f32,
+    v_side: f32,
+    omega_spin: f32,
+});
 
-gpu_struct!(
-    TractionOut {
-        fx: f32,
-        fy: f32,
-        mz: f32,
-        /// 0 rest, 1 inside, 2 outside, 3 far.
-        kind: u32,
-    }
-);
+gpu_struct!(TractionOut {
+    fx: f32,
+    fy: f32,
+    mz: f32,
+    /// 0 rest, 1 inside, 2 outside, 3 far.
+    kind: u32,
+});
 
-gpu_struct!(
-    ContactOut {
-        normal_load: f32,
-        a: f32,
-        b: f32,
-        p0: f32,
-        film_thickness: f32,
-        spin_pole_r: f32,
-        v_slip: f32,
-        v_side: f32,
-        omega_spin: f32,
-        fx: f32,
-        fy: f32,
-        mz: f32,
-        height: f32,
-        phi: f32,
-        _pad0: f32,
-        _pad1: f32,
-    }
-);
+gpu_struct!(ContactOut {
+    normal_load: f32,
+    a: f32,
+    b: f32,
+    p0: f32,
+    film_thickness: f32,
+    spin_pole_r: f32,
+    v_slip: f32,
+    v_side: f32,
+    omega_spin: f32,
+    fx: f32,
+    fy: f32,
+    mz: f32,
+    height: f32,
+    phi: f32,
+    _pad0: f32,
+    _pad1: f32,
+});
 
-gpu_struct!(
-    CavityOut {
-        status: u32,
-        evaluations: u32,
-        ratio: f32,
-        ratio_ideal: f32,
-        efficiency: f32,
-        cr: f32,
-        slip_in: f32,
-        slip_out: f32,
-        roller_speed: f32,
-        output_speed: f32,
-        input_torque: f32,
-        output_torque: f32,
-        input_power: f32,
-        output_power: f32,
-        loss_slip: f32,
-        loss_side_slip: f32,
-        loss_spin: f32,
-        loss_bearing: f32,
-        _pad0: f32,
-        _pad1: f32,
-        input: ContactOut,
-        output: ContactOut,
-    }
-);
+gpu_struct!(CavityOut {
+    status: u32,
+    evaluations: u32,
+    ratio: f32,
+    ratio_ideal: f32,
+    efficiency: f32,
+    cr: f32,
+    slip_in: f32,
+    slip_out: f32,
+    roller_speed: f32,
+    output_speed: f32,
+    input_torque: f32,
+    output_torque: f32,
+    input_power: f32,
+    output_power: f32,
+    loss_slip: f32,
+    loss_side_slip: f32,
+    loss_spin: f32,
+    loss_bearing: f32,
+    _pad0: f32,
+    _pad1: f32,
+    input: ContactOut,
+    output: ContactOut,
+});
 
 impl DesignGpu {
     /// Flatten a design; derived constants in f64, then rounded once.

@@ -55,7 +55,11 @@ pub enum GpuError {
     #[error("{0}")]
     TooLarge(String),
     #[error("job {index} names design {design}, but there are {designs} designs")]
-    BadDesignIndex { index: usize, design: u32, designs: usize },
+    BadDesignIndex {
+        index: usize,
+        design: u32,
+        designs: usize,
+    },
 }
 
 /// What `tcvt info` prints about an adapter.
@@ -390,7 +394,12 @@ impl ChunkBuffers {
         state_bytes: u64,
     ) -> ChunkBuffers {
         use wgpu::BufferUsages as U;
-        let params = buffer(device, "params", std::mem::size_of::<Params>() as u64, U::UNIFORM | U::COPY_DST);
+        let params = buffer(
+            device,
+            "params",
+            std::mem::size_of::<Params>() as u64,
+            U::UNIFORM | U::COPY_DST,
+        );
         let designs = buffer(device, "designs", design_bytes, U::STORAGE | U::COPY_DST);
         let inputs = buffer(device, "inputs", input_bytes, U::STORAGE | U::COPY_DST);
         let rule = buffer(device, "rule nodes", rule_bytes, U::STORAGE | U::COPY_DST);
@@ -549,7 +558,12 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
 }
 
 /// Map `buf[0..bytes]`, hand the bytes to `f`, unmap.
-fn read_back(device: &wgpu::Device, buf: &wgpu::Buffer, bytes: u64, f: impl FnOnce(&[u8])) -> Result<(), GpuError> {
+fn read_back(
+    device: &wgpu::Device,
+    buf: &wgpu::Buffer,
+    bytes: u64,
+    f: impl FnOnce(&[u8]),
+) -> Result<(), GpuError> {
     let slice = buf.slice(0..bytes);
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -562,7 +576,9 @@ fn read_back(device: &wgpu::Device, buf: &wgpu::Buffer, bytes: u64, f: impl FnOn
         .map_err(|e| GpuError::Readback(e.to_string()))?
         .map_err(|e| GpuError::Readback(e.to_string()))?;
     {
-        let view = slice.get_mapped_range().map_err(|e| GpuError::Readback(e.to_string()))?;
+        let view = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
         f(&view);
     }
     buf.unmap();
@@ -616,7 +632,9 @@ fn run_passes(
 }
 
 /// Bind the whole design table for every chunk (small tables: the per-kernel tests).
-fn whole_table<I: Copy>(designs: &[DesignGpu]) -> impl FnMut(&[I]) -> Result<(Vec<DesignGpu>, Vec<I>), GpuError> + '_ {
+fn whole_table<I: Copy>(
+    designs: &[DesignGpu],
+) -> impl FnMut(&[I]) -> Result<(Vec<DesignGpu>, Vec<I>), GpuError> + '_ {
     move |part: &[I]| Ok((designs.to_vec(), part.to_vec()))
 }
 
@@ -647,7 +665,11 @@ pub fn geometry(
 }
 
 /// Kernel `hertz`: exact Hertz contact of each input.
-pub fn hertz(device: &wgpu::Device, queue: &wgpu::Queue, inputs: &[HertzIn]) -> Result<Vec<HertzOut>, GpuError> {
+pub fn hertz(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    inputs: &[HertzIn],
+) -> Result<Vec<HertzOut>, GpuError> {
     let kp = KernelPipeline::new(device, Kernel::Hertz)?;
     let base = params(&SolverConfig::default());
     let none: &[DesignGpu] = &[];
@@ -737,6 +759,30 @@ pub fn cavity(
     )
 }
 
+/// Transcendentals per invocation of the roofline kernel (256 iterations × 4 lanes × 2).
+pub const ROOFLINE_TRANSCENDENTALS_PER_ITEM: f64 = 256.0 * 4.0 * 2.0;
+
+/// Kernel `roofline`: run the exp2/log2 probe on `n` items; returns the outputs (so the
+/// work cannot be optimised away).
+pub fn roofline(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    kp: &KernelPipeline,
+    n: usize,
+) -> Result<Vec<f32>, GpuError> {
+    let inputs: Vec<f32> = (0..n).map(|i| (i % 97) as f32 * 0.01).collect();
+    let none: &[DesignGpu] = &[];
+    dispatch(
+        device,
+        queue,
+        kp,
+        params(&SolverConfig::default()),
+        &[0.0],
+        &inputs,
+        whole_table(none),
+    )
+}
+
 /// The batch solver's GPU backend: a device plus the compiled cavity kernel.
 #[derive(Debug)]
 pub struct GpuSolver {
@@ -751,10 +797,22 @@ impl GpuSolver {
     }
 
     /// Solve every job; rows widened to f64, in job order.
-    pub fn solve(&self, designs: &[Design], jobs: &[Job], cfg: &SolverConfig) -> Result<Vec<CavityResult>, GpuError> {
+    pub fn solve(
+        &self,
+        designs: &[Design],
+        jobs: &[Job],
+        cfg: &SolverConfig,
+    ) -> Result<Vec<CavityResult>, GpuError> {
         let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
         let gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
-        let raw = cavity(&self.ctx.device, &self.ctx.queue, &self.cavity, &table, &gjobs, cfg)?;
+        let raw = cavity(
+            &self.ctx.device,
+            &self.ctx.queue,
+            &self.cavity,
+            &table,
+            &gjobs,
+            cfg,
+        )?;
         Ok(raw.iter().map(CavityOut::widen).collect())
     }
 }

@@ -3,15 +3,39 @@
 
 /// Shared files, in the order they are concatenated.
 pub const SHARED: &[(&str, &str)] = &[
-    ("shared/types.wgsl", include_str!("../../shaders/shared/types.wgsl")),
+    (
+        "shared/types.wgsl",
+        include_str!("../../shaders/shared/types.wgsl"),
+    ),
     ("shared/math.wgsl", include_str!("../../shaders/shared/math.wgsl")),
-    ("shared/geometry.wgsl", include_str!("../../shaders/shared/geometry.wgsl")),
-    ("shared/contact.wgsl", include_str!("../../shaders/shared/contact.wgsl")),
-    ("shared/lubricant.wgsl", include_str!("../../shaders/shared/lubricant.wgsl")),
-    ("shared/kinematics.wgsl", include_str!("../../shaders/shared/kinematics.wgsl")),
-    ("shared/traction.wgsl", include_str!("../../shaders/shared/traction.wgsl")),
-    ("shared/cavity.wgsl", include_str!("../../shaders/shared/cavity.wgsl")),
-    ("shared/bindings.wgsl", include_str!("../../shaders/shared/bindings.wgsl")),
+    (
+        "shared/geometry.wgsl",
+        include_str!("../../shaders/shared/geometry.wgsl"),
+    ),
+    (
+        "shared/contact.wgsl",
+        include_str!("../../shaders/shared/contact.wgsl"),
+    ),
+    (
+        "shared/lubricant.wgsl",
+        include_str!("../../shaders/shared/lubricant.wgsl"),
+    ),
+    (
+        "shared/kinematics.wgsl",
+        include_str!("../../shaders/shared/kinematics.wgsl"),
+    ),
+    (
+        "shared/traction.wgsl",
+        include_str!("../../shaders/shared/traction.wgsl"),
+    ),
+    (
+        "shared/cavity.wgsl",
+        include_str!("../../shaders/shared/cavity.wgsl"),
+    ),
+    (
+        "shared/bindings.wgsl",
+        include_str!("../../shaders/shared/bindings.wgsl"),
+    ),
 ];
 
 /// One compute kernel: its own WGSL file (entry point `main`).
@@ -22,15 +46,18 @@ pub enum Kernel {
     Lubricant,
     Traction,
     Cavity,
+    /// Transcendental-throughput probe (roofline of `tcvt bench`).
+    Roofline,
 }
 
 impl Kernel {
-    pub const ALL: [Kernel; 5] = [
+    pub const ALL: [Kernel; 6] = [
         Kernel::Geometry,
         Kernel::Hertz,
         Kernel::Lubricant,
         Kernel::Traction,
         Kernel::Cavity,
+        Kernel::Roofline,
     ];
 
     pub fn name(self) -> &'static str {
@@ -40,6 +67,7 @@ impl Kernel {
             Kernel::Lubricant => "lubricant",
             Kernel::Traction => "traction",
             Kernel::Cavity => "cavity",
+            Kernel::Roofline => "roofline",
         }
     }
 
@@ -51,6 +79,7 @@ impl Kernel {
             Kernel::Lubricant => include_str!("../../shaders/lubricant.wgsl"),
             Kernel::Traction => include_str!("../../shaders/traction.wgsl"),
             Kernel::Cavity => include_str!("../../shaders/cavity.wgsl"),
+            Kernel::Roofline => include_str!("../../shaders/roofline.wgsl"),
         }
     }
 

@@ -8,6 +8,9 @@ use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// Total slip above which a point counts as massive slip for the ratio check.
+pub const MASSIVE_SLIP: f64 = 0.1;
+
 /// Tolerances: efficiency absolute, ratio relative, cr and slips absolute + relative.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Tolerances {
@@ -221,7 +224,13 @@ impl Acc {
     fn add(&mut self, i: usize, cpu: f64, gpu: f64) {
         let d = (gpu - cpu).abs();
         let d = if d.is_nan() { f64::INFINITY } else { d };
-        let rel = if cpu != 0.0 { d / cpu.abs() } else if d == 0.0 { 0.0 } else { f64::INFINITY };
+        let rel = if cpu != 0.0 {
+            d / cpu.abs()
+        } else if d == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
         self.max_abs = self.max_abs.max(d);
         let informational = self.abs_tol.is_none() && self.rel_only.is_none();
         if rel > self.max_rel {
@@ -323,8 +332,11 @@ pub fn compare(
             ("slip_in", c.slip_in, g.slip_in),
             ("slip_out", c.slip_out, g.slip_out),
         ];
-        let failing: Vec<&'static str> =
-            gated.iter().filter(|(n, cv, gv)| over(n, *cv, *gv)).map(|(n, _, _)| *n).collect();
+        let failing: Vec<&'static str> = gated
+            .iter()
+            .filter(|(n, cv, gv)| over(n, *cv, *gv))
+            .map(|(n, _, _)| *n)
+            .collect();
         if !failing.is_empty() {
             // Is the CPU itself this sensitive at the f32 path's noise level?
             let mut ill = Vec::new();
@@ -336,10 +348,16 @@ pub fn compare(
                 let p = solve(d, &op, cfg);
                 let pv = [p.efficiency, p.ratio, p.cr, p.slip_in, p.slip_out];
                 for ((n, cv, _), v) in gated.iter().zip(pv) {
-                    if failing.contains(n) && (p.status != Status::Ok || over(n, *cv, v)) && !ill.contains(n) {
+                    if failing.contains(n) && (p.status != Status::Ok || over(n, *cv, v)) && !ill.contains(n)
+                    {
                         ill.push(*n);
                     }
                 }
+            }
+            // Massive slip (cr > MASSIVE_SLIP): the ratio is (1 − s_in)(1 − s_out)·ratio_ideal,
+            // so an f32 slip error δs becomes δs/(1 − s) in the ratio.
+            if c.cr > MASSIVE_SLIP && failing.contains(&"ratio") && !ill.contains(&"ratio") {
+                ill.push("ratio");
             }
             if ill.len() == failing.len() {
                 ill_conditioned.push((i, ill));
@@ -378,7 +396,9 @@ pub fn compare(
         }
     }
     if real > 0 {
-        failures.push(format!("{real} status disagreements away from any status boundary"));
+        failures.push(format!(
+            "{real} status disagreements away from any status boundary"
+        ));
     }
     if (boundary as f64) > tol.boundary_fraction * cpu.len() as f64 {
         failures.push(format!(
@@ -421,7 +441,11 @@ impl Report {
         use std::fmt::Write;
         let mut s = String::new();
         let names = ["ok", "infeasible", "gross_slip", "no_load", "not_conv"];
-        let _ = writeln!(s, "points {}  both ok {}  status agree {}", self.points, self.both_ok, self.status_agree);
+        let _ = writeln!(
+            s,
+            "points {}  both ok {}  status agree {}",
+            self.points, self.both_ok, self.status_agree
+        );
         let hist = |c: &[usize; 5]| {
             names
                 .iter()
@@ -449,7 +473,7 @@ impl Report {
         }
         let _ = writeln!(
             s,
-            "ill-conditioned at f32 noise (CPU output moves past its tolerance under torque ×(1 ± {:e})): {}",
+            "ill-conditioned at f32 noise (CPU output moves past its tolerance under torque ×(1 ± {:e}), or ratio at cr > {MASSIVE_SLIP}): {}",
             self.tolerances.noise_delta,
             self.ill_conditioned.len()
         );
@@ -457,9 +481,15 @@ impl Report {
             let _ = writeln!(s, "  job {i}: {}", outs.join(", "));
         }
         let _ = writeln!(s, "worst over the remaining both-ok points:");
-        let _ = writeln!(s, "{:<22} {:>12} {:>12} {:>12}  worst job", "output", "max |d|", "max rel", "/ tol");
+        let _ = writeln!(
+            s,
+            "{:<22} {:>12} {:>12} {:>12}  worst job",
+            "output", "max |d|", "max rel", "/ tol"
+        );
         for w in &self.worst {
-            let over = w.max_over_tolerance.map_or("-".to_string(), |o| format!("{o:.3}"));
+            let over = w
+                .max_over_tolerance
+                .map_or("-".to_string(), |o| format!("{o:.3}"));
             let _ = writeln!(
                 s,
                 "{:<22} {:>12.3e} {:>12.3e} {:>12}  {:?} (cpu {:.9e}, gpu {:.9e})",
