@@ -325,9 +325,12 @@ impl CavityOut {
     }
 }
 
-/// Every mirrored struct: (WGSL name, size, field offsets), for the layout test.
-pub fn all_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
-    fn one<T: GpuLayout>() -> (&'static str, usize, Vec<(&'static str, usize)>) {
+/// A mirrored struct's (WGSL name, size, field offsets).
+pub type LayoutInfo = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// Every mirrored struct, for the layout test.
+pub fn all_layouts() -> Vec<LayoutInfo> {
+    fn one<T: GpuLayout>() -> LayoutInfo {
         (T::WGSL_NAME, std::mem::size_of::<T>(), T::field_offsets())
     }
     vec![

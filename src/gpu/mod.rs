@@ -87,7 +87,7 @@ impl AdapterSummary {
             device_type: format!("{:?}", info.device_type),
             driver: info.driver.clone(),
             driver_info: info.driver_info.clone(),
-            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size as u64,
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
             max_buffer_size: limits.max_buffer_size,
             max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
             max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
@@ -196,7 +196,7 @@ impl GpuLimits {
     pub fn of(device: &wgpu::Device) -> GpuLimits {
         let l = device.limits();
         GpuLimits {
-            max_storage_buffer_binding_size: l.max_storage_buffer_binding_size as u64,
+            max_storage_buffer_binding_size: l.max_storage_buffer_binding_size,
             max_compute_workgroups_per_dimension: l.max_compute_workgroups_per_dimension,
         }
     }
@@ -465,7 +465,7 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
     base: Params,
     rule: &[f32],
     inputs: &[I],
-    mut chunk_designs: impl FnMut(&[I]) -> Result<(Vec<DesignGpu>, Vec<I>), GpuError>,
+    mut chunk_designs: impl FnMut(&[I]) -> ChunkTable<I>,
 ) -> Result<Vec<O>, GpuError> {
     let limits = GpuLimits::of(device);
     let state_bytes = kp.passes.as_ref().map_or(0, |p| p.state_bytes);
@@ -631,10 +631,11 @@ fn run_passes(
     Ok(())
 }
 
+/// A chunk's design table and its inputs re-indexed into it.
+type ChunkTable<I> = Result<(Vec<DesignGpu>, Vec<I>), GpuError>;
+
 /// Bind the whole design table for every chunk (small tables: the per-kernel tests).
-fn whole_table<I: Copy>(
-    designs: &[DesignGpu],
-) -> impl FnMut(&[I]) -> Result<(Vec<DesignGpu>, Vec<I>), GpuError> + '_ {
+fn whole_table<I: Copy>(designs: &[DesignGpu]) -> impl FnMut(&[I]) -> ChunkTable<I> + '_ {
     move |part: &[I]| Ok((designs.to_vec(), part.to_vec()))
 }
 
@@ -735,7 +736,7 @@ pub fn cavity(
     cfg: &SolverConfig,
 ) -> Result<Vec<CavityOut>, GpuError> {
     check_design_indices(jobs, designs.len())?;
-    let remap = |part: &[JobGpu]| -> Result<(Vec<DesignGpu>, Vec<JobGpu>), GpuError> {
+    let remap = |part: &[JobGpu]| -> ChunkTable<JobGpu> {
         let mut index: HashMap<u32, u32> = HashMap::new();
         let mut table = Vec::new();
         let mut out = Vec::with_capacity(part.len());
