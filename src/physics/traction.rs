@@ -26,7 +26,7 @@
 //! Errors are measured relative to the traction capacity ∫τ_L dA ([`traction_capacity`]);
 //! the README gives the measured table.
 
-use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, shear_stress};
+use super::lubricant::{limiting_shear_stress, ln_viscosity, newtonian_transition, Rheology};
 use crate::design::Lubricant;
 use std::f64::consts::PI;
 
@@ -50,6 +50,22 @@ pub struct ContactState {
     pub v_side: f64,
     /// ω_spin [rad/s].
     pub omega_spin: f64,
+}
+
+impl ContactState {
+    /// A Table 3 contact near 2 GPa (a = 0.9 mm, b = 2.8 mm, H = 0.35 µm, ω_spin = 65 rad/s)
+    /// with the pole at the centre: the base of the convergence tests, table and benches.
+    pub fn example() -> ContactState {
+        ContactState {
+            a: 0.9e-3,
+            b: 2.8e-3,
+            p0: 2.0e9,
+            film: 3.5e-7,
+            v_slip: 0.0,
+            v_side: 0.0,
+            omega_spin: 65.0,
+        }
+    }
 }
 
 /// Forces and spin moment on the driven body, in the contact frame.
@@ -278,9 +294,12 @@ impl EdgeMap {
             return (t, 1.0);
         }
         let arg = self.mu * (2.0 * t - 1.0) - self.eta;
+        // sinh and cosh from one exp.
+        let e = arg.exp();
+        let inv = 1.0 / e;
         (
-            (self.u_star + self.w * arg.sinh()).clamp(0.0, 1.0),
-            2.0 * self.w * self.mu * arg.cosh(),
+            (self.u_star + 0.5 * self.w * (e - inv)).clamp(0.0, 1.0),
+            self.w * self.mu * (e + inv),
         )
     }
 }
@@ -294,11 +313,13 @@ fn pole_ray_sums(
     speed_per_rho: f64,
     nodes: impl Iterator<Item = (f64, f64, f64)>,
 ) -> (f64, f64) {
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     let mut s0 = 0.0;
     let mut s1 = 0.0;
     for (rho, wd, root) in nodes {
         let p = s.p0 * root;
-        let tau = shear_stress(lub, p, speed_per_rho * rho, s.film);
+        let tau = rh.shear_stress(p, speed_per_rho * rho, inv_h);
         let f = wd * rho * tau;
         s0 += f;
         s1 += f * rho;
@@ -455,6 +476,8 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     let n_psi = rule.n_angle;
     let wpsi = 2.0 * PI / n_psi as f64;
     let (a, b, w) = (s.a, s.b, s.omega_spin);
+    let rh = Rheology::new(lub);
+    let inv_h = 1.0 / s.film;
     for j in 0..n_psi {
         let psi = wpsi * (j as f64 + 0.5);
         let (sps, cps) = psi.sin_cos();
@@ -473,7 +496,7 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
             if speed == 0.0 {
                 continue;
             }
-            let tau = shear_stress(lub, s.p0 * root, speed, s.film);
+            let tau = rh.shear_stress(s.p0 * root, speed, inv_h);
             // du dv = r dr dψ, dr = −(π/2) sin(πu/2) du
             let f = wpsi * 0.5 * PI * wt * du * r * root * tau / speed;
             acc.fx += f * vx;
@@ -488,6 +511,27 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
 /// whole film sheared at its limit in one direction. The scale of traction errors.
 pub fn traction_capacity(lub: &Lubricant, s: &ContactState) -> f64 {
     PI * s.a * s.b * (lub.tau_l0 + 2.0 / 3.0 * lub.zeta * s.p0)
+}
+
+/// Error of `t` against a reference `r`, relative to the traction capacity (forces) and
+/// capacity·max(a, b) (spin moment); the measure the convergence tests and README use.
+pub fn relative_error(lub: &Lubricant, t: &Traction, r: &Traction, s: &ContactState) -> f64 {
+    let cap = traction_capacity(lub, s);
+    let ef = ((t.fx - r.fx).powi(2) + (t.fy - r.fy).powi(2)).sqrt() / cap;
+    let em = (t.mz - r.mz).abs() / (cap * s.a.max(s.b));
+    ef.max(em)
+}
+
+/// Copies of `base` with the spin pole moved to unit-disk radius `radius` at angle `angle`
+/// (radians from the rolling axis), keeping ω_spin: the states of the convergence tests.
+pub fn with_pole_at(base: &ContactState, radius: f64, angle: f64) -> ContactState {
+    let (up, vp) = (radius * angle.cos(), radius * angle.sin());
+    let w = base.omega_spin;
+    ContactState {
+        v_slip: vp * w * base.b,
+        v_side: -up * w * base.a,
+        ..*base
+    }
 }
 
 /// A converged reference for tests and error estimates: the same rule family at
@@ -516,7 +560,7 @@ pub fn traction_tensor_rule(lub: &Lubricant, s: &ContactState, n_r: usize, n_psi
                 continue;
             }
             let p = s.p0 * (1.0 - r * r).max(0.0).sqrt();
-            let tau = shear_stress(lub, p, speed, s.film);
+            let tau = super::lubricant::shear_stress(lub, p, speed, s.film);
             let f = wpsi * wt * r * tau / speed;
             acc.fx += f * vx;
             acc.fy += f * vy;
