@@ -9,10 +9,9 @@
 // host checks it (gpu::MAX_RULE_NODES).
 const MAX_RULE_NODES: u32 = 1024u;
 
-// The quadrature nodes, copied once per workgroup from `rule_nodes`. Every kernel calls
-// load_rule_nodes(local_invocation_index) first, in uniform control flow. (Reading the nodes
-// straight from the storage buffer inside the cavity kernel returned corrupted values late in
-// the solve on lavapipe / Mesa 22.3.6; the workgroup copy also suits real GPUs.)
+// The quadrature nodes, copied once per workgroup from `rule_nodes` into shared memory
+// (every integral reads each node many times). Every kernel that integrates calls
+// load_rule_nodes(local_invocation_index) first, in uniform control flow.
 var<workgroup> wg_nodes: array<f32, 1024>;
 
 fn load_rule_nodes(lid: u32) {
