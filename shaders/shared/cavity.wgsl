@@ -116,9 +116,11 @@ fn balance_of(ctx: SolveCtx, which: u32, tr: vec3<f32>) -> f32 {
 }
 
 const S_MAX: f32 = 1.0;
+// First guess of a speed slip: a typical EHD operating slip (physics::cavity::SLIP_GUESS).
+const SLIP_GUESS: f32 = 5e-3;
 const S_MIN: f32 = -1.0;
 
-// Stages of the root search of one balance (physics::cavity::bracket, then
+// Stages of the root search of one balance (physics::cavity::bracket from a guess, then
 // physics::cavity::anderson_bjorck).
 const STAGE_F0: u32 = 0u;
 const STAGE_DOWN: u32 = 1u;
@@ -137,12 +139,16 @@ struct Search {
     side: i32,
     iter: u32,
     ftol: f32,
+    guess: f32,
 }
 
-fn search_start(ftol: f32) -> Search {
+// A search from a first guess: the bracket grows from it, the distance doubling
+// (physics::cavity::bracket).
+fn search_start(ftol: f32, guess: f32) -> Search {
     var q: Search;
     q.stage = STAGE_F0;
-    q.step = 1e-4;
+    q.guess = clamp(guess, S_MIN, S_MAX);
+    q.step = max(abs(q.guess), 1e-4);
     q.side = 0;
     q.iter = 0u;
     q.ftol = ftol;
@@ -152,11 +158,11 @@ fn search_start(ftol: f32) -> Search {
 // The slip to evaluate next.
 fn search_next(q: Search) -> f32 {
     if (q.stage == STAGE_F0) {
-        return 0.0;
+        return q.guess;
     } else if (q.stage == STAGE_DOWN) {
-        return max(-q.step, S_MIN);
+        return max(q.hi - q.step, S_MIN);
     } else if (q.stage == STAGE_UP) {
-        return min(q.step, S_MAX);
+        return min(q.lo + q.step, S_MAX);
     } else if (q.stage == STAGE_AB) {
         var x = (q.lo * q.f_hi - q.hi * q.f_lo) / (q.f_hi - q.f_lo);
         if (!(x > q.lo && x < q.hi)) {
@@ -178,11 +184,12 @@ fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
     let stage = (*q).stage;
     if (stage == STAGE_F0) {
         if (f >= 0.0) {
-            (*q).hi = 0.0;
+            (*q).hi = s;
             (*q).f_hi = f;
+            (*q).step *= 0.5;
             (*q).stage = STAGE_DOWN;
         } else {
-            (*q).lo = 0.0;
+            (*q).lo = s;
             (*q).f_lo = f;
             (*q).stage = STAGE_UP;
         }
@@ -200,7 +207,7 @@ fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
         }
         (*q).hi = s;
         (*q).f_hi = f;
-        (*q).step *= 4.0;
+        (*q).step *= 2.0;
         return SEARCH_GOING;
     }
     if (stage == STAGE_UP) {
@@ -215,7 +222,7 @@ fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
         }
         (*q).lo = s;
         (*q).f_lo = f;
-        (*q).step *= 4.0;
+        (*q).step *= 2.0;
         return SEARCH_GOING;
     }
     if (stage == STAGE_AB) {
@@ -340,7 +347,7 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
     st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
     st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
     st.which = 0u;
-    st.q = search_start(params.ftol_rel * st.ctx.torque_target);
+    st.q = search_start(params.ftol_rel * st.ctx.torque_target, SLIP_GUESS);
     st.converged = 1u;
     st.evals = 0u;
     st.running = 1u;
@@ -382,7 +389,12 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
             (*st).ctx.drive = d.r_r * (tr_e.x * cos(ctx.e.phi) + tr_e.y * sin(ctx.e.phi)) + h_over_r * tr_e.z - t_bl;
             let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
             (*st).which = 1u;
-            (*st).q = search_start(params.ftol_rel * scale);
+            // Both contacts carry about the same traction: s_in is the output's best guess.
+            var guess = SLIP_GUESS;
+            if (s > 1e-4 && s < 0.5) {
+                guess = s;
+            }
+            (*st).q = search_start(params.ftol_rel * scale, guess);
         } else {
             (*st).s_out = s;
             (*st).ev_s = ev;
