@@ -23,6 +23,12 @@ struct Cli {
 enum Command {
     /// Solve one cavity operating point (CPU reference, f64).
     Point(cli::point::PointArgs),
+    /// List the GPU adapters wgpu sees and which one `--backend auto` picks.
+    Info(cli::info::InfoArgs),
+    /// Solve random points on the CPU (f64) and the GPU (f32) and compare them.
+    Validate(cli::validate::ValidateArgs),
+    /// Cavity solves/s and traction integrals/s: CPU 1 thread, CPU all threads, GPU.
+    Bench(cli::bench::BenchArgs),
     /// Print a design file (the paper's Table 3 by default) to copy and edit.
     Design(cli::design::DesignArgs),
     /// Run a design-space sweep (TOML file, or the built-in default) into Parquet tables.
@@ -46,6 +52,9 @@ fn main() -> std::process::ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Point(a) => cli::point::run(a),
+        Command::Info(a) => cli::info::run(a),
+        Command::Validate(a) => cli::validate::run(a),
+        Command::Bench(a) => cli::bench::run(a),
         Command::Design(a) => cli::design::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Accel(a) => cli::accel::run(a),

@@ -1,0 +1,462 @@
+// Steady state of one cavity in f32, mirror of physics::cavity::solve: bracket and
+// Anderson-Björck on s_in (input-disk torque balance), then on s_out (roller balance
+// about its axis). Same statuses as physics::Status.
+
+struct ContactOut {
+    normal_load: f32,
+    a: f32,
+    b: f32,
+    p0: f32,
+    film_thickness: f32,
+    spin_pole_r: f32,
+    v_slip: f32,
+    v_side: f32,
+    omega_spin: f32,
+    fx: f32,
+    fy: f32,
+    mz: f32,
+    height: f32,
+    phi: f32,
+    _pad0: f32,
+    _pad1: f32,
+}
+
+struct CavityOut {
+    status: u32,
+    evaluations: u32,
+    ratio: f32,
+    ratio_ideal: f32,
+    efficiency: f32,
+    cr: f32,
+    slip_in: f32,
+    slip_out: f32,
+    roller_speed: f32,
+    output_speed: f32,
+    input_torque: f32,
+    output_torque: f32,
+    input_power: f32,
+    output_power: f32,
+    loss_slip: f32,
+    loss_side_slip: f32,
+    loss_spin: f32,
+    loss_bearing: f32,
+    _pad0: f32,
+    _pad1: f32,
+    input: ContactOut,
+    output: ContactOut,
+}
+
+// Slip-independent data of one contact.
+struct SetupGpu {
+    q: f32,
+    a: f32,
+    b: f32,
+    p0: f32,
+    k: f32,
+    rx: f32,
+    height: f32,
+    zx: f32,
+    phi: f32,
+}
+
+struct SolveCtx {
+    r: f32,
+    h: f32,
+    r_r: f32,
+    e_prime: f32,
+    omega_e: f32,
+    omega_r: f32,
+    torque_target: f32,
+    drive: f32,
+    e: SetupGpu,
+    s: SetupGpu,
+}
+
+struct Eval {
+    st: TractionState,
+    tr: vec3<f32>,
+}
+
+fn contact_state(d: DesignGpu, ctx: SolveCtx, su: SetupGpu, kin: Kin) -> TractionState {
+    var st: TractionState;
+    st.a = su.a;
+    st.b = su.b;
+    st.p0 = su.p0;
+    st.film = film_thickness(d, kin.mean_speed, su.rx, su.q, ctx.e_prime, su.k);
+    st.v_slip = kin.v_slip;
+    st.v_side = kin.v_side;
+    st.omega_spin = kin.omega_spin;
+    return st;
+}
+
+// which = 0: input contact at slip s; 1: output contact at slip s.
+fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
+    var kin: Kin;
+    var su: SetupGpu;
+    if (which == 0u) {
+        su = ctx.e;
+        kin = input_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_e, s);
+    } else {
+        su = ctx.s;
+        kin = output_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_r, s);
+    }
+    var ev: Eval;
+    ev.st = contact_state(d, ctx, su, kin);
+    ev.tr = traction(d, ev.st);
+    return ev;
+}
+
+// The balance whose root is the slip, from a contact's traction: input-disk torque
+// (which = 0) or roller torque about its axis (which = 1). Increasing in s.
+fn balance_of(ctx: SolveCtx, which: u32, tr: vec3<f32>) -> f32 {
+    if (which == 0u) {
+        return ctx.e.height * tr.x + tr.z * ctx.e.zx - ctx.torque_target;
+    }
+    return ctx.r_r * (tr.x * cos(ctx.s.phi) + tr.y * sin(ctx.s.phi)) + ctx.h / ctx.r * tr.z - ctx.drive;
+}
+
+const S_MAX: f32 = 1.0;
+// First guess of a speed slip: a typical EHD operating slip (physics::cavity::SLIP_GUESS).
+const SLIP_GUESS: f32 = 5e-3;
+const S_MIN: f32 = -1.0;
+
+// Stages of the root search of one balance (physics::cavity::bracket from a guess, then
+// physics::cavity::anderson_bjorck).
+const STAGE_F0: u32 = 0u;
+const STAGE_DOWN: u32 = 1u;
+const STAGE_UP: u32 = 2u;
+const STAGE_AB: u32 = 3u;
+const STAGE_AB_LAST: u32 = 4u;
+
+// State of the root search of one balance.
+struct Search {
+    stage: u32,
+    step: f32,
+    lo: f32,
+    f_lo: f32,
+    hi: f32,
+    f_hi: f32,
+    side: i32,
+    iter: u32,
+    ftol: f32,
+    guess: f32,
+}
+
+// A search from a first guess: the bracket grows from it, the distance doubling
+// (physics::cavity::bracket).
+fn search_start(ftol: f32, guess: f32) -> Search {
+    var q: Search;
+    q.stage = STAGE_F0;
+    q.guess = clamp(guess, S_MIN, S_MAX);
+    q.step = max(abs(q.guess), 1e-4);
+    q.side = 0;
+    q.iter = 0u;
+    q.ftol = ftol;
+    return q;
+}
+
+// The slip to evaluate next.
+fn search_next(q: Search) -> f32 {
+    if (q.stage == STAGE_F0) {
+        return q.guess;
+    } else if (q.stage == STAGE_DOWN) {
+        return max(q.hi - q.step, S_MIN);
+    } else if (q.stage == STAGE_UP) {
+        return min(q.lo + q.step, S_MAX);
+    } else if (q.stage == STAGE_AB) {
+        var x = (q.lo * q.f_hi - q.hi * q.f_lo) / (q.f_hi - q.f_lo);
+        if (!(x > q.lo && x < q.hi)) {
+            x = 0.5 * (q.lo + q.hi);
+        }
+        return x;
+    }
+    return 0.5 * (q.lo + q.hi);
+}
+
+const SEARCH_GOING: u32 = 0u;
+const SEARCH_ROOT: u32 = 1u;
+const SEARCH_ROOT_UNCONVERGED: u32 = 2u;
+const SEARCH_GROSS_SLIP: u32 = 3u;
+const SEARCH_TOO_LOW: u32 = 4u;
+
+// Take the balance value f at slip s; returns one of SEARCH_*.
+fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
+    let stage = (*q).stage;
+    if (stage == STAGE_F0) {
+        if (f >= 0.0) {
+            (*q).hi = s;
+            (*q).f_hi = f;
+            (*q).step *= 0.5;
+            (*q).stage = STAGE_DOWN;
+        } else {
+            (*q).lo = s;
+            (*q).f_lo = f;
+            (*q).stage = STAGE_UP;
+        }
+        return SEARCH_GOING;
+    }
+    if (stage == STAGE_DOWN) {
+        if (f < 0.0) {
+            (*q).lo = s;
+            (*q).f_lo = f;
+            (*q).stage = STAGE_AB;
+            return SEARCH_GOING;
+        }
+        if (s <= S_MIN) {
+            return SEARCH_TOO_LOW;
+        }
+        (*q).hi = s;
+        (*q).f_hi = f;
+        (*q).step *= 2.0;
+        return SEARCH_GOING;
+    }
+    if (stage == STAGE_UP) {
+        if (f >= 0.0) {
+            (*q).hi = s;
+            (*q).f_hi = f;
+            (*q).stage = STAGE_AB;
+            return SEARCH_GOING;
+        }
+        if (s >= S_MAX) {
+            return SEARCH_GROSS_SLIP;
+        }
+        (*q).lo = s;
+        (*q).f_lo = f;
+        (*q).step *= 2.0;
+        return SEARCH_GOING;
+    }
+    if (stage == STAGE_AB) {
+        (*q).iter += 1u;
+        if (abs(f) <= (*q).ftol || ((*q).hi - (*q).lo) <= params.xtol_rel * (1.0 + abs(s))) {
+            return SEARCH_ROOT;
+        }
+        if (f < 0.0) {
+            if ((*q).side == -1) {
+                let m = 1.0 - f / (*q).f_lo;
+                (*q).f_hi *= select(0.5, m, m > 0.0);
+            }
+            (*q).lo = s;
+            (*q).f_lo = f;
+            (*q).side = -1;
+        } else {
+            if ((*q).side == 1) {
+                let m = 1.0 - f / (*q).f_hi;
+                (*q).f_lo *= select(0.5, m, m > 0.0);
+            }
+            (*q).hi = s;
+            (*q).f_hi = f;
+            (*q).side = 1;
+        }
+        if ((*q).iter >= params.max_iter) {
+            (*q).stage = STAGE_AB_LAST;
+        }
+        return SEARCH_GOING;
+    }
+    // STAGE_AB_LAST: the midpoint after max_iter, accepted within 1e3·ftol.
+    if (abs(f) <= 1e3 * (*q).ftol) {
+        return SEARCH_ROOT;
+    }
+    return SEARCH_ROOT_UNCONVERGED;
+}
+
+fn contact_out(su: SetupGpu, ev: Eval) -> ContactOut {
+    var c: ContactOut;
+    c.normal_load = su.q;
+    c.a = ev.st.a;
+    c.b = ev.st.b;
+    c.p0 = ev.st.p0;
+    c.film_thickness = ev.st.film;
+    c.spin_pole_r = spin_pole_radius(ev.st);
+    c.v_slip = ev.st.v_slip;
+    c.v_side = ev.st.v_side;
+    c.omega_spin = ev.st.omega_spin;
+    c.fx = ev.tr.x;
+    c.fy = ev.tr.y;
+    c.mz = ev.tr.z;
+    c.height = su.height;
+    c.phi = su.phi;
+    return c;
+}
+
+fn make_setup(q: f32, g: ContactGeo, e_prime: f32) -> SetupGpu {
+    var su: SetupGpu;
+    let hz = hertz(q, g.rx, g.ry, e_prime);
+    su.q = q;
+    su.a = hz.a;
+    su.b = hz.b;
+    su.p0 = hz.p0;
+    su.k = hz.k;
+    su.rx = g.rx;
+    su.height = g.height;
+    su.zx = g.zx;
+    su.phi = g.phi;
+    return su;
+}
+
+// Per-job solver state kept in a storage buffer between passes. The solve runs as one
+// dispatch of cavity_init, repeated dispatches of cavity_step (one traction evaluation per
+// job and pass), and one of cavity_finish (kernel entry `main`). A single-dispatch loop
+// over the whole search was tried first: on lavapipe (Mesa 22.3.6) loops that followed it
+// ran a single iteration, silently zeroing the output contact's integrals.
+struct CavityState {
+    ctx: SolveCtx,
+    q: Search,
+    which: u32,
+    status: u32,
+    running: u32,
+    evals: u32,
+    converged: u32,
+    s_in: f32,
+    s_out: f32,
+    t_bl: f32,
+    ratio_ideal: f32,
+    ev_e: Eval,
+    ev_s: Eval,
+}
+
+fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
+    var st: CavityState;
+    st.running = 0u;
+    st.status = STATUS_OK;
+    let geo = cavity_geometry(d, job.theta, job.alpha, job.beta);
+    if (geo.status != STATUS_OK) {
+        st.status = STATUS_INFEASIBLE_GEOMETRY;
+        return st;
+    }
+    st.ratio_ideal = geo.ratio_ideal;
+    if (job.input_torque <= 0.0 || job.input_speed <= 0.0) {
+        st.status = STATUS_NO_LOAD;
+        return st;
+    }
+    let nrc = d.rollers_per_cavity;
+    // Loading cam (Eq. 22) and bearing loss (Eq. 23).
+    let fa = 2.0 * PI * job.input_torque / d.cam_lead + d.cam_preload;
+    let q_e = fa / (nrc * geo.input.sin_delta);
+    let q_s = fa / (nrc * geo.output.sin_delta);
+    let load = (q_e + q_s) * d.cos_gamma;
+    st.t_bl = 0.0;
+    if (load > 0.0) {
+        st.t_bl = d.bearing_coefficient * pow(load, d.bearing_exponent);
+    }
+    st.ctx.r = d.cavity_radius;
+    st.ctx.h = d.h;
+    st.ctx.r_r = d.r_r;
+    st.ctx.e_prime = d.e_prime;
+    st.ctx.omega_e = job.input_speed;
+    st.ctx.torque_target = job.input_torque / nrc;
+    st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
+    st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
+    st.which = 0u;
+    st.q = search_start(params.ftol_rel * st.ctx.torque_target, SLIP_GUESS);
+    st.converged = 1u;
+    st.evals = 0u;
+    st.running = 1u;
+    return st;
+}
+
+// One traction evaluation of the running search: s_in on the input-disk torque balance
+// (which = 0), then s_out on the roller balance about its axis (which = 1).
+fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
+    if ((*st).running == 0u) {
+        return;
+    }
+    let which = (*st).which;
+    let ctx = (*st).ctx;
+    var q = (*st).q;
+    let s = search_next(q);
+    let ev = eval_contact(d, ctx, which, s);
+    (*st).evals += 1u;
+    let code = search_update(&q, s, balance_of(ctx, which, ev.tr));
+    (*st).q = q;
+    if (code == SEARCH_GROSS_SLIP) {
+        (*st).status = STATUS_GROSS_SLIP;
+        (*st).running = 0u;
+    } else if (code == SEARCH_TOO_LOW) {
+        (*st).status = STATUS_NOT_CONVERGED;
+        (*st).running = 0u;
+    } else if (code != SEARCH_GOING) {
+        if (code != SEARCH_ROOT) {
+            (*st).converged = 0u;
+        }
+        if (which == 0u) {
+            (*st).s_in = s;
+            (*st).ev_e = ev;
+            let omega_r = (1.0 - s) * ctx.omega_e * ctx.e.height / d.r_r;
+            let h_over_r = d.h / d.cavity_radius;
+            let tr_e = ev.tr;
+            let t_bl = (*st).t_bl;
+            (*st).ctx.omega_r = omega_r;
+            (*st).ctx.drive = d.r_r * (tr_e.x * cos(ctx.e.phi) + tr_e.y * sin(ctx.e.phi)) + h_over_r * tr_e.z - t_bl;
+            let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
+            (*st).which = 1u;
+            // Both contacts carry about the same traction: s_in is the output's best guess.
+            var guess = SLIP_GUESS;
+            if (s > 1e-4 && s < 0.5) {
+                guess = s;
+            }
+            (*st).q = search_start(params.ftol_rel * scale, guess);
+        } else {
+            (*st).s_out = s;
+            (*st).ev_s = ev;
+            (*st).running = 0u;
+        }
+    }
+    if ((*st).running == 1u && (*st).evals >= 2u * (params.max_iter + 80u)) {
+        (*st).status = STATUS_NOT_CONVERGED;
+        (*st).running = 0u;
+    }
+}
+
+fn cavity_finish(d: DesignGpu, st: CavityState) -> CavityOut {
+    var res: CavityOut;
+    res.ratio_ideal = st.ratio_ideal;
+    res.evaluations = st.evals;
+    res.status = st.status;
+    if (st.running != 0u) {
+        res.status = STATUS_NOT_CONVERGED;
+    }
+    if (res.status != STATUS_OK) {
+        return res;
+    }
+    let nrc = d.rollers_per_cavity;
+    let ctx = st.ctx;
+    let s_in = st.s_in;
+    let s_out = st.s_out;
+    let ev_e = st.ev_e;
+    let ev_s = st.ev_s;
+    let tr_e = ev_e.tr;
+    let tr_s = ev_s.tr;
+    let omega_r = ctx.omega_r;
+    let omega_s = (1.0 - s_out) * omega_r * d.r_r / ctx.s.height;
+    let t_bl = st.t_bl;
+    let t_in = nrc * (ctx.e.height * tr_e.x + tr_e.z * ctx.e.zx);
+    let t_out = nrc * (ctx.s.height * tr_s.x - tr_s.z * ctx.s.zx);
+    res.slip_in = s_in;
+    res.slip_out = s_out;
+    res.cr = s_in + s_out - s_in * s_out;
+    res.ratio = (1.0 - s_in) * (1.0 - s_out) * res.ratio_ideal;
+    res.roller_speed = omega_r;
+    res.output_speed = omega_s;
+    res.input_torque = t_in;
+    res.output_torque = t_out;
+    res.input_power = t_in * ctx.omega_e;
+    res.output_power = t_out * omega_s;
+    res.efficiency = 0.0;
+    if (res.input_power > 0.0) {
+        res.efficiency = res.output_power / res.input_power;
+    }
+    res.loss_slip = nrc * (tr_e.x * ev_e.st.v_slip + tr_s.x * ev_s.st.v_slip);
+    res.loss_side_slip = nrc * (tr_e.y * ev_e.st.v_side + tr_s.y * ev_s.st.v_side);
+    res.loss_spin = nrc * (tr_e.z * ev_e.st.omega_spin + tr_s.z * ev_s.st.omega_spin);
+    res.loss_bearing = nrc * t_bl * omega_r;
+    res.input = contact_out(ctx.e, ev_e);
+    res.output = contact_out(ctx.s, ev_s);
+    if (st.converged == 0u) {
+        res.status = STATUS_NOT_CONVERGED;
+    } else if (res.output_power <= 0.0) {
+        res.status = STATUS_NO_LOAD;
+    } else {
+        res.status = STATUS_OK;
+    }
+    return res;
+}
