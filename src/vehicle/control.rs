@@ -42,7 +42,7 @@ pub fn theta_for_ideal_ratio(design: &Design, rho: f64) -> (f64, bool) {
         Some(r) => r,
         None => return (lim, true),
     };
-    if !(rho > rmin) {
+    if rho.is_nan() || rho <= rmin {
         return (lim, true);
     }
     if rho >= rmax {

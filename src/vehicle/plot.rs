@@ -53,6 +53,9 @@ const COLORS: [RGBColor; 5] = [
 
 type DrawResult = Result<(), String>;
 
+/// A labelled quantity of a step, None where it is undefined.
+type Getter<'a> = &'a dyn Fn(&super::launch::StepRecord) -> Option<f64>;
+
 fn both(
     dir: &Path,
     stem: &str,
@@ -179,7 +182,7 @@ fn panels<DB: DrawingBackend>(
     title: &str,
     x_desc: &str,
     x: &dyn Fn(&super::launch::StepRecord) -> f64,
-    ys: &[(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>)],
+    ys: &[(&str, Getter)],
     cases: &[Labeled],
 ) -> DrawResult {
     root.fill(&WHITE).map_err(e2s)?;
@@ -268,7 +271,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
     files.extend(both!(dir, "fig5_engine_incidence", |r| engine_map(
         r, engine, cases
     ))?);
-    let motor: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 3] = [
+    let motor: [(&str, Getter); 3] = [
         ("motor speed [rpm]", &|r| Some(rad_s_to_rpm(r.motor_speed))),
         ("motor torque [N·m]", &|r| Some(r.motor_torque)),
         ("motor power [kW]", &|r| Some(r.motor_power * 1e-3)),
@@ -281,7 +284,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
         &motor,
         cases
     ))?);
-    let share: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 2] = [
+    let share: [(&str, Getter); 2] = [
         ("motor share of traction energy [%]", &|r| {
             let tot = r.motor_energy + r.engine_energy;
             (tot > 0.0).then(|| 100.0 * r.motor_energy / tot)
@@ -297,7 +300,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
         cases
     ))?);
     let ok = |r: &super::launch::StepRecord| r.cavity_status == Status::Ok;
-    let cvt: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 4] = [
+    let cvt: [(&str, Getter); 4] = [
         ("tilt θ [deg]", &|r| Some(r.theta.to_degrees())),
         ("cavity ratio ω_out/ω_in [-]", &|r| ok(r).then_some(r.ratio)),
         ("global slip cr [%]", &|r| ok(r).then_some(100.0 * r.cr)),

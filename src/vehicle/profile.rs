@@ -131,7 +131,9 @@ impl Profile {
                 if times[0] != 0.0 {
                     return bad(format!("table must start at time 0 s (starts at {} s)", times[0]));
                 }
-                if times.windows(2).any(|w| !(w[1] > w[0])) || times.iter().any(|t| !t.is_finite()) {
+                if times.windows(2).any(|w| w[1].is_nan() || w[1] <= w[0])
+                    || times.iter().any(|t| !t.is_finite())
+                {
                     return bad("table times must increase strictly".into());
                 }
                 if let Some(v) = speeds
