@@ -56,3 +56,33 @@ fn paper_launch_is_step_converged() {
         assert!(*rel < tol, "{name}: {a} at dt, {b} at dt/2 ({rel})");
     }
 }
+
+/// A motor upstream of the cavity (p1 on the crank, p2 on the CVT input) sends its torque
+/// through the cam, so the cavity never starves: no gross slip, and the books still close.
+#[test]
+fn upstream_placements_keep_the_cam_loaded() {
+    let cases: Vec<LaunchCase> = [Placement::P1Engine, Placement::P2CvtInput]
+        .into_iter()
+        .map(|p| LaunchCase {
+            dt: 0.25,
+            ..LaunchCase::paper(p)
+        })
+        .collect();
+    let o = tcvt::vehicle::run_launches(&Solver::cpu(), &cases).unwrap();
+    for x in &o {
+        let s = &x.summary;
+        eprintln!("{}: {s:#?}", s.placement);
+        assert_eq!(s.gross_slip_steps, 0, "{}", s.placement);
+        assert!(s.motor_energy_j > 0.0);
+        // The motor stops when its shaft passes 900 rpm.
+        let last_on = x
+            .series
+            .steps
+            .iter()
+            .filter(|r| r.motor_torque > 0.0)
+            .last()
+            .unwrap();
+        assert!(last_on.motor_speed <= 900.0 * std::f64::consts::PI / 30.0 * (1.0 + 1e-12));
+        assert!(s.energy_residual_j.abs() <= 1e-9 * (s.engine_energy_j + s.motor_energy_j));
+    }
+}
