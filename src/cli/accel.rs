@@ -20,7 +20,8 @@ pub struct AccelArgs {
     /// Cavity design file (TOML, SI). Default: the paper's Table 3.
     #[arg(long)]
     pub design: Option<PathBuf>,
-    /// Motor placement: none, p1_engine (ω_2), p2_cvt_input (ω_3), p3_driveshaft (ω_6, the
+    /// Motor placement(s), comma separated to compare them in one batch and one set of
+    /// figures: none, p1_engine (ω_2), p2_cvt_input (ω_3), p3_driveshaft (ω_6, the
     /// paper's case c), p4_wheels (ω_8, the paper's case b).
     #[arg(long, default_value = "none")]
     pub placement: String,
@@ -263,61 +264,95 @@ pub fn run(args: AccelArgs) -> Result<()> {
         }
         design.cam.preload = f;
     }
-    let placement: Placement = args.placement.parse().map_err(anyhow::Error::msg)?;
+    let placements: Vec<Placement> = args
+        .placement
+        .split(',')
+        .map(|s| s.trim().parse::<Placement>().map_err(anyhow::Error::msg))
+        .collect::<Result<_>>()?;
     let profile = parse_profile(&args.profile)?;
-    let case = LaunchCase {
-        vehicle: vehicle.clone(),
-        design,
-        placement,
-        profile,
-        dt: args.dt,
-    };
+    let cases: Vec<LaunchCase> = placements
+        .iter()
+        .map(|&placement| LaunchCase {
+            vehicle: vehicle.clone(),
+            design,
+            placement,
+            profile: profile.clone(),
+            dt: args.dt,
+        })
+        .collect();
     let solver = Solver::new(args.backend)?;
-    let (outcome, halving) = if args.no_halving {
-        let mut o = run_launches(&solver, std::slice::from_ref(&case))?;
-        (o.remove(0), None)
+    // All placements (and their dt/2 reruns) advance in one lockstep batch.
+    let (outcomes, halvings) = if args.no_halving {
+        (run_launches(&solver, &cases)?, None)
     } else {
-        let (mut o, mut h) = step_halving(&solver, std::slice::from_ref(&case))?;
-        (o.remove(0), Some(h.remove(0)))
+        let (o, h) = step_halving(&solver, &cases)?;
+        (o, Some(h))
     };
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let meta = vec![
-        ("placement".to_string(), placement.to_string()),
-        ("profile".to_string(), args.profile.clone()),
-        ("dt_s".to_string(), args.dt.to_string()),
-        ("backend".to_string(), solver.backend_name().to_string()),
-        ("device".to_string(), solver.device_name()),
-        ("design_toml".to_string(), design.to_toml_string()),
-    ];
-    let pq = args.out.join("timeseries.parquet");
-    write_series(&pq, &outcome.series, &meta).with_context(|| format!("writing {}", pq.display()))?;
-    let mut summary = serde_json::to_value(&outcome.summary)?;
-    summary["backend"] = serde_json::Value::String(solver.backend_name().to_string());
-    summary["step_halving"] = match &halving {
-        Some(h) => serde_json::to_value(h)?,
-        None => serde_json::Value::Null,
+    let several = cases.len() > 1;
+    let mut files = Vec::new();
+    let mut summaries = Vec::new();
+    for (k, (case, outcome)) in cases.iter().zip(&outcomes).enumerate() {
+        let meta = vec![
+            ("placement".to_string(), case.placement.to_string()),
+            ("profile".to_string(), args.profile.clone()),
+            ("dt_s".to_string(), args.dt.to_string()),
+            ("backend".to_string(), solver.backend_name().to_string()),
+            ("device".to_string(), solver.device_name()),
+            ("design_toml".to_string(), design.to_toml_string()),
+        ];
+        let name = if several {
+            format!("timeseries_{}.parquet", case.placement)
+        } else {
+            "timeseries.parquet".to_string()
+        };
+        let pq = args.out.join(name);
+        write_series(&pq, &outcome.series, &meta).with_context(|| format!("writing {}", pq.display()))?;
+        files.push(pq);
+        let mut summary = serde_json::to_value(&outcome.summary)?;
+        summary["backend"] = serde_json::Value::String(solver.backend_name().to_string());
+        summary["step_halving"] = match &halvings {
+            Some(h) => serde_json::to_value(&h[k])?,
+            None => serde_json::Value::Null,
+        };
+        summaries.push(summary);
+    }
+    let summary = if several {
+        serde_json::json!({ "cases": summaries })
+    } else {
+        summaries.remove(0)
     };
     let sj = args.out.join("summary.json");
     std::fs::write(&sj, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("writing {}", sj.display()))?;
-    let mut files = vec![pq, sj];
+    files.push(sj);
     if !args.no_plots {
-        let label = format!("{placement}");
-        let figs = write_figures(
-            &args.out,
-            &vehicle.engine,
-            &[Labeled {
-                label: &label,
-                series: &outcome.series,
-            }],
-        )?;
-        files.extend(figs);
+        let labels: Vec<String> = cases.iter().map(|c| c.placement.to_string()).collect();
+        let labeled: Vec<Labeled> = labels
+            .iter()
+            .zip(&outcomes)
+            .map(|(label, o)| Labeled {
+                label,
+                series: &o.series,
+            })
+            .collect();
+        files.extend(write_figures(&args.out, &vehicle.engine, &labeled)?);
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
         return Ok(());
     }
-    let s = &outcome.summary;
+    for (k, outcome) in outcomes.iter().enumerate() {
+        print_summary(&outcome.summary, halvings.as_ref().map(|h| &h[k]));
+        println!();
+    }
+    for f in files {
+        println!("wrote                   {}", f.display());
+    }
+    Ok(())
+}
+
+fn print_summary(s: &tcvt::vehicle::LaunchSummary, halving: Option<&tcvt::vehicle::launch::StepHalving>) {
     let opt = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |v| format!("{v:.3} {unit}"));
     println!("placement               {}", s.placement);
     println!(
@@ -360,14 +395,10 @@ pub fn run(args: AccelArgs) -> Result<()> {
         s.not_converged_steps
     );
     println!("energy balance residual {:.3e} J", s.energy_residual_j);
-    if let Some(h) = &halving {
+    if let Some(h) = halving {
         println!(
             "step halving            dt {} → {} s: largest relative change {:.2e}",
             h.dt_s, h.dt_half_s, h.max_relative_change
         );
     }
-    for f in files {
-        println!("wrote                   {}", f.display());
-    }
-    Ok(())
 }
