@@ -75,13 +75,7 @@ fn upstream_placements_keep_the_cam_loaded() {
         assert_eq!(s.gross_slip_steps, 0, "{}", s.placement);
         assert!(s.motor_energy_j > 0.0);
         // The motor stops when its shaft passes 900 rpm.
-        let last_on = x
-            .series
-            .steps
-            .iter()
-            .filter(|r| r.motor_torque > 0.0)
-            .last()
-            .unwrap();
+        let last_on = x.series.steps.iter().rfind(|r| r.motor_torque > 0.0).unwrap();
         assert!(last_on.motor_speed <= 900.0 * std::f64::consts::PI / 30.0 * (1.0 + 1e-12));
         assert!(s.energy_residual_j.abs() <= 1e-9 * (s.engine_energy_j + s.motor_energy_j));
     }
