@@ -25,6 +25,8 @@ enum Command {
     Point(cli::point::PointArgs),
     /// Print a design file (the paper's Table 3 by default) to copy and edit.
     Design(cli::design::DesignArgs),
+    /// Run a design-space sweep (TOML file, or the built-in default) into Parquet tables.
+    Sweep(cli::sweep::SweepArgs),
     /// Simulate a hybrid launch (paper section 4): time series, summary, figures.
     Accel(cli::accel::AccelArgs),
 }
@@ -45,6 +47,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Point(a) => cli::point::run(a),
         Command::Design(a) => cli::design::run(a),
+        Command::Sweep(a) => cli::sweep::run(a),
         Command::Accel(a) => cli::accel::run(a),
     }
 }

@@ -3,3 +3,4 @@
 pub mod accel;
 pub mod design;
 pub mod point;
+pub mod sweep;
