@@ -32,8 +32,8 @@ input_speed_rpm = [2000.0]
 
 fn kind_type(k: Kind) -> DataType {
     match k {
-        Kind::F64 => DataType::Float64,
-        Kind::U32 => DataType::UInt32,
+        Kind::F64 | Kind::OptF64 => DataType::Float64,
+        Kind::U32 | Kind::OptU32 => DataType::UInt32,
         Kind::U64 => DataType::UInt64,
         Kind::I64 => DataType::Int64,
         Kind::Bool => DataType::Boolean,

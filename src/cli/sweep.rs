@@ -99,6 +99,12 @@ fn fmt_bytes(b: f64) -> String {
 /// row; 121 B per design row in designs/ plus 96 B in the assembled designs.parquet.
 const MAP_ROW_BYTES: f64 = 135.0;
 const DESIGN_ROW_BYTES: f64 = 220.0;
+/// Compressed size of one launch time-series row (measured on the default sweep).
+const LAUNCH_ROW_BYTES: f64 = 210.0;
+/// Cavity solves per launch time step (the ratio/torque iteration, docs/launch.md: 4-6).
+const LAUNCH_ITERATIONS: f64 = 5.0;
+/// Duration assumed for `full_load_100kmh` in the estimate [s] (the paper's car: ≈ 8-12 s).
+const FULL_LOAD_ESTIMATE_S: f64 = 12.0;
 
 fn load_spec(args: &SweepArgs) -> Result<SweepSpec> {
     Ok(match &args.file {
@@ -118,13 +124,6 @@ pub fn run(args: SweepArgs) -> Result<()> {
         return Err(SweepError::BadChunk.into());
     }
     let solver = Solver::new(args.backend).context("choosing the backend")?;
-    if !spec.launches.is_empty() {
-        eprintln!(
-            "tcvt sweep: note: launches {:?} are parsed but not run (the vehicle module is not in this build); \
-             placement and motor parameters are carried into designs.parquet",
-            spec.launches
-        );
-    }
     if args.dry_run {
         return dry_run(&spec, &solver, &args);
     }
@@ -138,11 +137,16 @@ pub fn run(args: SweepArgs) -> Result<()> {
         chunk: args.chunk,
     };
     eprintln!(
-        "tcvt sweep: {} ({}): {} designs × {} points, backend {} ({}), shard {}, into {}",
+        "tcvt sweep: {} ({}): {} designs × {} points{}, backend {} ({}), shard {}, into {}",
         spec.name,
         spec.file,
         opts.limit.map_or(spec.total, |l| l.min(spec.total)),
         spec.grid.points(),
+        if spec.launches.is_empty() {
+            String::new()
+        } else {
+            format!(" × launches {:?} (dt {} s)", spec.launches, spec.launch_dt)
+        },
         solver.backend_name(),
         solver.device_name(),
         opts.shard,
@@ -207,16 +211,20 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let total = sum.total.as_secs_f64().max(1e-9);
     eprintln!(
         "tcvt sweep: {} designs solved ({} skipped as complete), {} cavity solves, {} map rows in {:.2} s: \
-         {:.1} designs/s, {:.0} cavity solves/s; solve {:.2} s, Parquet writing {:.3} s ({:.1}% of the run), \
-         generating {:.3} s",
+         {:.1} designs/s, {:.0} cavity solves/s; map solve {:.2} s, launches {:.2} s ({} launches, {} cavity solves, \
+         {} time-series rows), Parquet writing {:.3} s ({:.1}% of the run), generating {:.3} s",
         sum.designs_run,
         sum.designs_skipped,
-        sum.solves,
+        sum.solves + sum.launch_solves,
         sum.map_rows,
         total,
         sum.designs_run as f64 / total,
-        sum.solves as f64 / total,
+        (sum.solves + sum.launch_solves) as f64 / total,
         sum.solve.as_secs_f64(),
+        sum.launch.as_secs_f64(),
+        sum.launches_run,
+        sum.launch_solves,
+        sum.launch_rows,
         sum.write.as_secs_f64(),
         100.0 * sum.write.as_secs_f64() / total,
         sum.generate.as_secs_f64(),
@@ -306,12 +314,45 @@ fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
         solver.device_name(),
         jobs.len()
     );
-    println!("time         ≈ {}", fmt_duration(solves as f64 * per_solve));
+    // Launches: ~LAUNCH_ITERATIONS cavity solves per time step and launch (docs/launch.md);
+    // the full-load launch is taken as FULL_LOAD_ESTIMATE_S long (it stops at 100 km/h).
+    let launch_steps: f64 = spec
+        .launches
+        .iter()
+        .map(|l| {
+            let secs = if l == "full_load_100kmh" {
+                FULL_LOAD_ESTIMATE_S
+            } else {
+                sweep::spec::launch_profile(l).map_or(0.0, |p| p.duration())
+            };
+            (secs / spec.launch_dt).floor() + 1.0
+        })
+        .sum();
+    let launch_solves = own_designs as f64 * launch_steps * LAUNCH_ITERATIONS;
+    if !spec.launches.is_empty() {
+        println!(
+            "launches     {:?} at dt {} s: {} launches, ≈ {:.0} time steps and ≈ {:.0} cavity solves ({} per step)",
+            spec.launches,
+            spec.launch_dt,
+            own_designs * spec.launches.len() as u64,
+            own_designs as f64 * launch_steps,
+            launch_solves,
+            LAUNCH_ITERATIONS
+        );
+    }
     println!(
-        "disk         ≈ {} (≈ {} B per map row, {} B per design row, zstd)",
-        fmt_bytes(own_designs as f64 * (ppd as f64 * MAP_ROW_BYTES + DESIGN_ROW_BYTES)),
+        "time         ≈ {}",
+        fmt_duration((solves as f64 + launch_solves) * per_solve)
+    );
+    println!(
+        "disk         ≈ {} (≈ {} B per map row, {} B per design row, {} B per launch step row, zstd)",
+        fmt_bytes(
+            own_designs as f64
+                * (ppd as f64 * MAP_ROW_BYTES + DESIGN_ROW_BYTES + launch_steps * LAUNCH_ROW_BYTES)
+        ),
         MAP_ROW_BYTES,
-        DESIGN_ROW_BYTES
+        DESIGN_ROW_BYTES,
+        LAUNCH_ROW_BYTES
     );
     let show = layout.designs.min(10);
     println!("first {show} designs:");

@@ -52,6 +52,17 @@ pub enum Kind {
     I64,
     Bool,
     Str,
+    /// Nullable f64: null where a value does not apply (never NaN as a marker).
+    OptF64,
+    /// Nullable u32.
+    OptU32,
+}
+
+impl Kind {
+    /// Whether the column may hold nulls.
+    pub fn nullable(self) -> bool {
+        matches!(self, Kind::OptF64 | Kind::OptU32)
+    }
 }
 
 /// One column of a table's fixed schema.
@@ -81,8 +92,8 @@ pub fn schema(columns: &[ColumnSpec]) -> SchemaRef {
         .iter()
         .map(|c| {
             let dt = match c.kind {
-                Kind::F64 => DataType::Float64,
-                Kind::U32 => DataType::UInt32,
+                Kind::F64 | Kind::OptF64 => DataType::Float64,
+                Kind::U32 | Kind::OptU32 => DataType::UInt32,
                 Kind::U64 => DataType::UInt64,
                 Kind::I64 => DataType::Int64,
                 Kind::Bool => DataType::Boolean,
@@ -91,7 +102,7 @@ pub fn schema(columns: &[ColumnSpec]) -> SchemaRef {
             let mut md = HashMap::new();
             md.insert("unit".to_string(), c.unit.to_string());
             md.insert("description".to_string(), c.description.to_string());
-            Field::new(c.name, dt, false).with_metadata(md)
+            Field::new(c.name, dt, c.kind.nullable()).with_metadata(md)
         })
         .collect();
     Arc::new(Schema::new(fields))
@@ -106,6 +117,8 @@ pub enum Buffer {
     I64(Vec<i64>),
     Bool(Vec<bool>),
     Str(Vec<String>),
+    OptF64(Vec<Option<f64>>),
+    OptU32(Vec<Option<u32>>),
 }
 
 impl Buffer {
@@ -117,6 +130,8 @@ impl Buffer {
             Kind::I64 => Buffer::I64(Vec::new()),
             Kind::Bool => Buffer::Bool(Vec::new()),
             Kind::Str => Buffer::Str(Vec::new()),
+            Kind::OptF64 => Buffer::OptF64(Vec::new()),
+            Kind::OptU32 => Buffer::OptU32(Vec::new()),
         }
     }
 
@@ -128,6 +143,8 @@ impl Buffer {
             Buffer::I64(v) => v.len(),
             Buffer::Bool(v) => v.len(),
             Buffer::Str(v) => v.len(),
+            Buffer::OptF64(v) => v.len(),
+            Buffer::OptU32(v) => v.len(),
         }
     }
 
@@ -145,6 +162,8 @@ impl Buffer {
                 v.clear();
                 a
             }
+            Buffer::OptF64(v) => Arc::new(Float64Array::from(std::mem::take(v))),
+            Buffer::OptU32(v) => Arc::new(UInt32Array::from(std::mem::take(v))),
         }
     }
 }
@@ -193,6 +212,22 @@ impl Row<'_> {
         match self.slot() {
             Buffer::Bool(b) => b.push(v),
             other => panic!("column type mismatch: pushed bool into {other:?}"),
+        }
+        self
+    }
+    /// A nullable f64 column's value (None: null).
+    pub fn opt_f64(&mut self, v: Option<f64>) -> &mut Self {
+        match self.slot() {
+            Buffer::OptF64(b) => b.push(v),
+            other => panic!("column type mismatch: pushed Option<f64> into {other:?}"),
+        }
+        self
+    }
+    /// A nullable u32 column's value (None: null).
+    pub fn opt_u32(&mut self, v: Option<u32>) -> &mut Self {
+        match self.slot() {
+            Buffer::OptU32(b) => b.push(v),
+            other => panic!("column type mismatch: pushed Option<u32> into {other:?}"),
         }
         self
     }
@@ -477,6 +512,29 @@ mod tests {
             .unwrap();
         assert!(units.contains("\"theta\":\"rad\""), "{units}");
         assert!(kv.iter().any(|k| k.key == "backend"));
+    }
+
+    #[test]
+    fn nullable_columns_write_nulls() {
+        use arrow::array::{Array, AsArray};
+        use arrow::datatypes::{Float64Type, UInt32Type};
+        const NCOLS: &[ColumnSpec] = &[
+            ColumnSpec::new("x", Kind::OptF64, "J", "energy"),
+            ColumnSpec::new("n", Kind::OptU32, "-", "count"),
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("n.parquet");
+        let mut w = TableWriter::create(&path, NCOLS, &[]).unwrap();
+        w.row().opt_f64(Some(1.5)).opt_u32(None);
+        w.row().opt_f64(None).opt_u32(Some(7));
+        assert_eq!(w.finish().unwrap(), 2);
+        let b = &read_batches(&path).unwrap()[0];
+        assert!(b.schema().field(0).is_nullable() && b.schema().field(1).is_nullable());
+        let x = b.column(0).as_primitive::<Float64Type>();
+        let n = b.column(1).as_primitive::<UInt32Type>();
+        assert_eq!((x.is_null(0), x.value(0), x.is_null(1)), (false, 1.5, true));
+        assert_eq!((n.is_null(0), n.is_null(1), n.value(1)), (true, false, 7));
+        assert_eq!(b.schema().field(0).metadata()["unit"], "J");
     }
 
     #[test]

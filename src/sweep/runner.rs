@@ -1,26 +1,35 @@
 //! The chunked sweep runner: designs are cut into chunks of consecutive indices; each chunk
-//! is generated, solved through [`Solver`] and written as two Parquet files
+//! is generated, solved through [`Solver`] (its map points in one batch, then all its
+//! launches in lockstep with ONE [`run_launches`] call) and written as Parquet files
 //!
 //! ```text
 //! DIR/sweep.json                              layout manifest (sweep hash, designs, chunk size)
 //! DIR/maps/chunk=000012/part-0.parquet        map rows of chunk 12
+//! DIR/launches/chunk=000012/part-0.parquet    launch time series of chunk 12 (only when the
+//!                                             sweep asks for launches)
 //! DIR/designs/chunk=000012/part-0.parquet     design rows of chunk 12 (written last: the
 //!                                             chunk's completion marker)
 //! DIR/designs.parquet                         all design rows, assembled at the end
 //! ```
 //!
 //! Every file is written to `NAME.tmp` and renamed when complete, so a chunk is complete iff
-//! both its final files exist. `--resume` skips complete chunks; `--shard K/N` runs the
+//! all its final files exist. `--resume` skips complete chunks; `--shard K/N` runs the
 //! chunks `c` with `c mod N = K − 1`. Memory is bounded by one chunk (designs × points
 //! results) whatever the sweep size.
 
 use super::generate::{Generated, PointSpec};
-use super::spec::{SpecError, SweepSpec};
-use super::tables::{design_columns, push_design_row, push_map_row, summarise, MAP_COLUMNS};
+use super::spec::{launch_profile, SpecError, SweepSpec, LAUNCHES};
+use super::tables::{
+    design_columns, launch_columns, push_design_row, push_launch_row, push_map_row, summarise, LaunchCell,
+    MAP_COLUMNS,
+};
 use crate::batch::{BatchError, Job, Solver};
 use crate::design::Design;
 use crate::output::{read_batches, OutputError, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
+use crate::vehicle::launch::{run_launches, LaunchCase, LaunchOutcome};
+use crate::vehicle::motor::{rad_s_to_rpm, Motor};
+use crate::vehicle::{Vehicle, VehicleError};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -34,6 +43,8 @@ pub enum SweepError {
     Output(#[from] OutputError),
     #[error(transparent)]
     Batch(#[from] BatchError),
+    #[error("launches: {0}")]
+    Vehicle(#[from] VehicleError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -157,8 +168,35 @@ pub fn designs_chunk_path(out: &Path, c: u64) -> PathBuf {
     out.join("designs").join(chunk_dir(c)).join("part-0.parquet")
 }
 
-fn is_complete(out: &Path, c: u64) -> bool {
-    designs_chunk_path(out, c).is_file() && maps_path(out, c).is_file()
+/// `DIR/launches/chunk=NNNNNN/part-0.parquet`.
+pub fn launches_path(out: &Path, c: u64) -> PathBuf {
+    out.join("launches").join(chunk_dir(c)).join("part-0.parquet")
+}
+
+fn is_complete(out: &Path, c: u64, launches: bool) -> bool {
+    designs_chunk_path(out, c).is_file()
+        && maps_path(out, c).is_file()
+        && (!launches || launches_path(out, c).is_file())
+}
+
+/// The launch `launch` (a name of [`LAUNCHES`]) of design `g`: the default vehicle
+/// (`data/vehicle.toml`) with the design's motor power, maximum speed and λ, its cavity
+/// design, placement, the named profile and the sweep's time step. None for an unknown name.
+pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &str) -> Option<LaunchCase> {
+    let pt = &g.powertrain;
+    let mut vehicle = vehicle.clone();
+    vehicle.motor = Motor {
+        max_power: pt.motor_power,
+        max_speed_rpm: rad_s_to_rpm(pt.motor_max_speed),
+        speed_ratio: pt.motor_lambda,
+    };
+    Some(LaunchCase {
+        vehicle,
+        design: g.design,
+        placement: pt.placement,
+        profile: launch_profile(launch)?,
+        dt: spec.launch_dt,
+    })
 }
 
 fn tmp_of(p: &Path) -> PathBuf {
@@ -193,12 +231,19 @@ pub struct RunSummary {
     pub solves: u64,
     /// Map rows written.
     pub map_rows: u64,
+    /// Launches run, their cavity solves and time-series rows written.
+    pub launches_run: u64,
+    pub launch_solves: u64,
+    pub launch_rows: u64,
     pub chunks_written: u64,
     pub chunks_skipped: u64,
     /// Whether designs.parquet was assembled (unsharded runs with every chunk complete).
     pub assembled: bool,
     pub generate: Duration,
+    /// Map solves.
     pub solve: Duration,
+    /// Launches (their cavity solves and the vehicle model around them).
+    pub launch: Duration,
     pub write: Duration,
     pub total: Duration,
 }
@@ -235,8 +280,8 @@ pub fn file_metadata(
                 "none requested".into()
             } else {
                 format!(
-                    "requested {:?}; not run: the vehicle module is not in this build",
-                    spec.launches
+                    "{:?}, dt {} s, default vehicle (data/vehicle.toml) with each design's motor",
+                    spec.launches, spec.launch_dt
                 )
             },
         ),
@@ -329,8 +374,9 @@ pub fn run(
     // The chunks this shard owns, lazily (nothing proportional to the sweep is held).
     let shard = opts.shard;
     let owned = move || (0..layout.chunks).filter(move |c| shard.owns(*c));
+    let with_launches = !spec.launches.is_empty();
     if !opts.resume {
-        if let Some(c) = owned().find(|c| is_complete(out, *c)) {
+        if let Some(c) = owned().find(|c| is_complete(out, *c, with_launches)) {
             return Err(SweepError::Layout {
                 path: out.clone(),
                 message: format!(
@@ -341,7 +387,11 @@ pub fn run(
     }
     // Leftovers of a killed run: unfinished temporaries of the chunks this shard owns.
     for c in owned() {
-        for p in [maps_path(out, c), designs_chunk_path(out, c)] {
+        for p in [
+            maps_path(out, c),
+            launches_path(out, c),
+            designs_chunk_path(out, c),
+        ] {
             let t = tmp_of(&p);
             if t.exists() {
                 std::fs::remove_file(&t).map_err(io(&t))?;
@@ -351,6 +401,8 @@ pub fn run(
     let (chunks_total, designs_total) = layout.owned(opts.shard);
     let maps_meta = file_metadata(spec, solver, "maps", &layout);
     let designs_meta = file_metadata(spec, solver, "designs", &layout);
+    let launches_meta = file_metadata(spec, solver, "launches", &layout);
+    let vehicle = Vehicle::default();
     let mut sum = RunSummary::default();
     let mut progress = Progress {
         chunks_done: 0,
@@ -369,7 +421,7 @@ pub fn run(
                 written: sum.chunks_written,
             });
         }
-        if opts.resume && is_complete(out, c) {
+        if opts.resume && is_complete(out, c, with_launches) {
             sum.chunks_skipped += 1;
             sum.designs_skipped += n;
             progress.designs_skipped += n;
@@ -377,11 +429,11 @@ pub fn run(
             run_chunk(
                 spec,
                 solver,
+                &vehicle,
                 out,
                 c,
                 range,
-                &maps_meta,
-                &designs_meta,
+                [&maps_meta, &launches_meta, &designs_meta],
                 stop,
                 &mut sum,
                 &mut |fraction| {
@@ -399,7 +451,7 @@ pub fn run(
         progress.elapsed = t0.elapsed();
         on_progress(&progress);
     }
-    if opts.shard.count == 1 && (0..layout.chunks).all(|c| is_complete(out, c)) {
+    if opts.shard.count == 1 && (0..layout.chunks).all(|c| is_complete(out, c, with_launches)) {
         let tw = Instant::now();
         assemble_designs(out, &layout, &designs_meta)?;
         sum.write += tw.elapsed();
@@ -413,11 +465,11 @@ pub fn run(
 fn run_chunk(
     spec: &SweepSpec,
     solver: &Solver,
+    vehicle: &Vehicle,
     out: &Path,
     c: u64,
     range: std::ops::Range<u64>,
-    maps_meta: &[(String, String)],
-    designs_meta: &[(String, String)],
+    [maps_meta, launches_meta, designs_meta]: [&[(String, String)]; 3],
     stop: &AtomicBool,
     sum: &mut RunSummary,
     on_slice: &mut dyn FnMut(f64),
@@ -490,24 +542,84 @@ fn run_chunk(
             written: sum.chunks_written,
         });
     }
+    // Launches: one case per (design, requested launch), all in ONE lockstep batch. A case
+    // the vehicle model rejects (e.g. a motor that could never run at its placement) is
+    // reported in its design row and not run.
+    let tl = Instant::now();
+    let mut cells: Vec<Result<usize, &'static str>> = Vec::with_capacity(gens.len() * spec.launches.len());
+    let mut cases: Vec<LaunchCase> = Vec::new();
+    for g in &gens {
+        for l in &spec.launches {
+            let case = launch_case(spec, vehicle, g, l).ok_or_else(|| SpecError::Whole {
+                file: spec.file.clone(),
+                message: format!("unknown launch {l:?}: allowed values are {}", LAUNCHES.join(", ")),
+            })?;
+            cells.push(match case.validate(cases.len()) {
+                Ok(()) => {
+                    cases.push(case);
+                    Ok(cases.len() - 1)
+                }
+                Err(e) => Err(LaunchCell::rejection(&e)),
+            });
+        }
+    }
+    let outcomes: Vec<LaunchOutcome> = if cases.is_empty() {
+        Vec::new()
+    } else {
+        run_launches(solver, &cases)?
+    };
+    drop(cases);
+    sum.launch += tl.elapsed();
+    sum.launches_run += outcomes.len() as u64;
+    sum.launch_solves += outcomes.iter().map(|o| o.summary.cavity_solves).sum::<u64>();
+    if stop.load(Ordering::SeqCst) {
+        return Err(SweepError::Interrupted {
+            written: sum.chunks_written,
+        });
+    }
     let unreachable = CavityResult {
         status: Status::InfeasibleGeometry,
         ..Default::default()
     };
     let tw = Instant::now();
+    let nl = spec.launches.len();
+    if nl > 0 {
+        let mut launches = TableWriter::create(&launches_path(out, c), launch_columns(), launches_meta)?;
+        for (gi, g) in gens.iter().enumerate() {
+            for (li, l) in spec.launches.iter().enumerate() {
+                if let Ok(j) = cells[gi * nl + li] {
+                    for r in &outcomes[j].series.steps {
+                        push_launch_row(&mut launches, g, l, r);
+                    }
+                }
+            }
+        }
+        sum.launch_rows += launches.rows();
+        launches.finish()?;
+    }
     let mut maps = TableWriter::create(&maps_path(out, c), MAP_COLUMNS, maps_meta)?;
     let mut designs = TableWriter::create(&designs_chunk_path(out, c), design_columns(), designs_meta)?;
-    for (g, &k) in gens.iter().zip(&gen_cavity) {
+    for (gi, (g, &k)) in gens.iter().zip(&gen_cavity).enumerate() {
         let k = k as usize;
         let res = |p: usize| slot[k][p].map_or(&unreachable, |j| &results[j]);
         for (p, ps) in points[k].iter().enumerate() {
             push_map_row(&mut maps, g, p as u32, ps, res(p));
         }
         let s = summarise((0..points[k].len()).map(res));
-        push_design_row(&mut designs, g, &s);
+        let lcells: Vec<LaunchCell> = LAUNCHES
+            .iter()
+            .map(|name| match spec.launches.iter().position(|l| l == name) {
+                None => LaunchCell::NotRequested,
+                Some(li) => match cells[gi * nl + li] {
+                    Ok(j) => LaunchCell::Ran(&outcomes[j].summary),
+                    Err(why) => LaunchCell::Rejected(why),
+                },
+            })
+            .collect();
+        push_design_row(&mut designs, g, &s, &lcells);
     }
     sum.map_rows += maps.rows();
-    // Maps first, then the designs file: its presence marks the chunk complete.
+    // Launches and maps first, then the designs file: its presence marks the chunk complete.
     maps.finish()?;
     designs.finish()?;
     sum.write += tw.elapsed();

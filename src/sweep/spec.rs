@@ -61,40 +61,11 @@ pub enum SpecError {
     Whole { file: String, message: String },
 }
 
-/// Where a hybrid's electric motor sits (MODEL.md "Motor"; shafts of Table 1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Placement {
-    None,
-    P1Engine,
-    P2CvtInput,
-    P3Driveshaft,
-    P4Wheels,
-}
+/// Where a hybrid's electric motor sits: the vehicle module's placement.
+pub use crate::vehicle::Placement;
 
-impl Placement {
-    pub const ALL: [Placement; 5] = [
-        Placement::None,
-        Placement::P1Engine,
-        Placement::P2CvtInput,
-        Placement::P3Driveshaft,
-        Placement::P4Wheels,
-    ];
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Placement::None => "none",
-            Placement::P1Engine => "p1_engine",
-            Placement::P2CvtInput => "p2_cvt_input",
-            Placement::P3Driveshaft => "p3_driveshaft",
-            Placement::P4Wheels => "p4_wheels",
-        }
-    }
-    pub fn parse(s: &str) -> Option<Placement> {
-        Self::ALL.into_iter().find(|p| p.as_str() == s)
-    }
-}
-
-/// Powertrain parameters carried per design (SI: W, rad/s). The launches that use them
-/// come from `src/vehicle/`.
+/// Powertrain parameters carried per design (SI: W, rad/s); the sweep's launches use them
+/// with the default vehicle (`data/vehicle.toml`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Powertrain {
     /// Motor rated power P [W].
@@ -121,8 +92,22 @@ impl Default for Powertrain {
 /// rad/s per rpm.
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
 
-/// Launch profiles a sweep may ask for (run by `src/vehicle/` once it lands).
+/// Launch profiles a sweep may ask for: `paper_25s` (0 → 27.8 m/s in 25 s) and
+/// `full_load_100kmh` (full load from rest to 100 km/h, at most 60 s).
 pub const LAUNCHES: &[&str] = &["paper_25s", "full_load_100kmh"];
+
+/// The speed profile of a launch name of [`LAUNCHES`].
+pub fn launch_profile(name: &str) -> Option<crate::vehicle::Profile> {
+    match name {
+        "paper_25s" => Some(crate::vehicle::Profile::paper()),
+        "full_load_100kmh" => Some(crate::vehicle::Profile::full_load()),
+        _ => None,
+    }
+}
+
+/// Default launch time step [s] (`[vehicle] dt`).
+pub const DEFAULT_LAUNCH_DT: f64 = 0.1;
+const LAUNCH_DT: FieldRange = range("vehicle.dt", "s", 1e-3, 1.0);
 
 const MOTOR_POWER: FieldRange = range("motor.power", "W", 0.0, 1e6);
 const MOTOR_MAX_SPEED_RPM: FieldRange = range("motor.max_speed_rpm", "rpm", 1.0, 30_000.0);
@@ -260,6 +245,8 @@ pub struct SweepSpec {
     pub base_powertrain: Powertrain,
     /// Launch profiles asked for (see [`LAUNCHES`]).
     pub launches: Vec<String>,
+    /// Launch time step [s].
+    pub launch_dt: f64,
     /// Discrete axes in iteration order: cavity axes first, powertrain axes last; the last
     /// varies fastest.
     pub axes: Vec<Axis>,
@@ -713,7 +700,7 @@ fn apply_label(design: &mut Design, pt: &mut Powertrain, target: Target, s: &str
             }
         }
         Target::Placement => {
-            if let Some(p) = Placement::parse(s) {
+            if let Ok(p) = s.parse::<Placement>() {
                 pt.placement = p;
             }
         }
@@ -862,6 +849,7 @@ impl SweepSpec {
 
         // Vehicle.
         let mut launches = Vec::new();
+        let mut launch_dt = DEFAULT_LAUNCH_DT;
         if let Some(vv) = doc.get("vehicle") {
             let t = vv.get_ref().as_table().ok_or_else(|| {
                 ctx.err(
@@ -888,6 +876,9 @@ impl SweepSpec {
                         })?;
                         for x in arr.iter() {
                             match x.get_ref().as_str() {
+                                Some(s) if launches.iter().any(|l| l == s) => {
+                                    return Err(ctx.err(x.span(), &field, format!("launch {s:?} is listed twice")))
+                                }
                                 Some(s) if LAUNCHES.contains(&s) => launches.push(s.to_string()),
                                 _ => {
                                     return Err(ctx.err(
@@ -898,6 +889,13 @@ impl SweepSpec {
                                 }
                             }
                         }
+                    }
+                    "dt" => {
+                        let n = number(v.get_ref()).ok_or_else(|| {
+                            ctx.err(v.span(), &field, format!("wrong type {}: expected a number in {}", type_name(v.get_ref()), LAUNCH_DT.describe()))
+                        })?;
+                        check_value(&ctx, v.span(), &field, n, &LAUNCH_DT, false)?;
+                        launch_dt = n;
                     }
                     "motor.power" | "motor.max_speed_rpm" | "motor.lambda" => {
                         let (target, r) = resolve_target(&key).expect("motor keys resolve");
@@ -912,7 +910,7 @@ impl SweepSpec {
                         return Err(ctx.err(
                             kspan,
                             &field,
-                            "unknown vehicle key: allowed are placement, launches, motor.power [W], motor.max_speed_rpm [rpm], motor.lambda [-]",
+                            "unknown vehicle key: allowed are placement, launches, dt [s], motor.power [W], motor.max_speed_rpm [rpm], motor.lambda [-]",
                         ))
                     }
                 }
@@ -1078,6 +1076,7 @@ impl SweepSpec {
             base,
             base_powertrain: base_pt,
             launches,
+            launch_dt,
             axes,
             sampled,
             sample,

@@ -3,11 +3,21 @@
 //! - `designs`: one row per design: every input parameter, ids, status and summary metrics
 //!   over the design's map points that solved `ok` (NaN when none did).
 //! - `maps`: one row per (design, operating point).
+//! - `launches`: one row per (design, requested launch, time step): the key columns then
+//!   the vehicle module's [`SERIES_COLUMNS`].
+//!
+//! Launch summary columns of `designs` exist for every launch of [`LAUNCHES`] whether
+//! requested or not (one schema for every sweep); `{launch}_status` says which apply and
+//! the values are null where they do not (never NaN as a marker).
 
 use super::generate::{id_hex, Generated, PointSpec};
+use super::spec::LAUNCHES;
 use crate::design::RANGES;
 use crate::output::{ColumnSpec, Kind, TableWriter};
 use crate::physics::{CavityResult, Status};
+use crate::vehicle::launch::{LaunchSummary, StepRecord};
+use crate::vehicle::series::{push_step, SERIES_COLUMNS};
+use crate::vehicle::VehicleError;
 use std::sync::OnceLock;
 
 /// Column name of a design field path: dots become underscores.
@@ -130,8 +140,162 @@ pub fn design_columns() -> &'static [ColumnSpec] {
                 "thinnest central film (either contact) over ok points",
             ),
         ]);
+        for l in LAUNCHES {
+            c.push(ColumnSpec::new(
+                leak(format!("{l}_status")),
+                Kind::Str,
+                "",
+                leak(format!(
+                    "launch {l}: ok (no engine overload, overspeed or unmet demand), infeasible \
+                     (some such steps), motor_never_runs / invalid_case (rejected before running), \
+                     not_requested; the other {l}_* columns are null unless ok or infeasible"
+                )),
+            ));
+            for (name, kind, unit, what) in LAUNCH_METRICS {
+                c.push(ColumnSpec::new(
+                    leak(format!("{l}_{name}")),
+                    *kind,
+                    unit,
+                    leak(format!("launch {l}: {what}")),
+                ));
+            }
+        }
         c
     })
+}
+
+/// Per-launch summary metrics of `designs` (column suffix, kind, unit, description), in
+/// [`push_design_row`]'s order.
+const LAUNCH_METRICS: &[(&str, Kind, &str, &str)] = &[
+    ("steps", Kind::OptU32, "-", "time steps"),
+    ("final_speed_kmh", Kind::OptF64, "km/h", "speed at the last step"),
+    (
+        "motor_energy_j",
+        Kind::OptF64,
+        "J",
+        "mechanical energy the motor delivered",
+    ),
+    (
+        "motor_alone_until_kmh",
+        Kind::OptF64,
+        "km/h",
+        "speed up to which the motor covers all its shaft asks for (null: never)",
+    ),
+    (
+        "motor_active_until_kmh",
+        Kind::OptF64,
+        "km/h",
+        "highest speed at which the motor gives torque (null: never)",
+    ),
+    (
+        "cr_min",
+        Kind::OptF64,
+        "-",
+        "smallest global slip over steps whose cavity solve is ok",
+    ),
+    (
+        "cr_max",
+        Kind::OptF64,
+        "-",
+        "largest global slip over steps whose cavity solve is ok",
+    ),
+    (
+        "cvt_efficiency_mean",
+        Kind::OptF64,
+        "-",
+        "cavity energy efficiency over ok steps (null: none)",
+    ),
+    (
+        "engine_energy_j",
+        Kind::OptF64,
+        "J",
+        "mechanical energy the engine delivered",
+    ),
+    ("fuel_g", Kind::OptF64, "g", "fuel burnt"),
+    (
+        "time_to_100_kmh_s",
+        Kind::OptF64,
+        "s",
+        "time to 100 km/h (null: not reached)",
+    ),
+    (
+        "gross_slip_steps",
+        Kind::OptU32,
+        "-",
+        "steps whose cavity solve is gross_slip",
+    ),
+    (
+        "cavity_not_ok_steps",
+        Kind::OptU32,
+        "-",
+        "steps whose cavity solve is not ok",
+    ),
+    (
+        "engine_overload_steps",
+        Kind::OptU32,
+        "-",
+        "steps asking more than full-load torque",
+    ),
+    (
+        "unmet_demand_steps",
+        Kind::OptU32,
+        "-",
+        "steps with wheel torque not delivered",
+    ),
+];
+
+/// What a design's row says about one launch of [`LAUNCHES`].
+#[derive(Debug, Clone, Copy)]
+pub enum LaunchCell<'a> {
+    NotRequested,
+    /// Rejected before running (e.g. the motor can never run at this placement).
+    Rejected(&'static str),
+    Ran(&'a LaunchSummary),
+}
+
+impl LaunchCell<'_> {
+    /// The status of a case that [`crate::vehicle::launch::LaunchCase::validate`] rejected.
+    pub fn rejection(e: &VehicleError) -> &'static str {
+        match e {
+            VehicleError::MotorNeverRuns { .. } => "motor_never_runs",
+            _ => "invalid_case",
+        }
+    }
+}
+
+/// Columns of `launches`: keys, then the time series of [`SERIES_COLUMNS`].
+pub fn launch_columns() -> &'static [ColumnSpec] {
+    static COLS: OnceLock<Vec<ColumnSpec>> = OnceLock::new();
+    COLS.get_or_init(|| {
+        let mut c = vec![
+            ColumnSpec::new("design_id", Kind::Str, "", "design (see designs.parquet)"),
+            ColumnSpec::new("design_index", Kind::U64, "-", "index of the design in the sweep"),
+            ColumnSpec::new(
+                "placement",
+                Kind::Str,
+                "",
+                "motor placement: none, p1_engine, p2_cvt_input, p3_driveshaft, p4_wheels",
+            ),
+            ColumnSpec::new(
+                "launch",
+                Kind::Str,
+                "",
+                "launch name: paper_25s, full_load_100kmh",
+            ),
+        ];
+        c.extend_from_slice(SERIES_COLUMNS);
+        c
+    })
+}
+
+/// Append one launch step row.
+pub fn push_launch_row(w: &mut TableWriter, g: &Generated, launch: &str, r: &StepRecord) {
+    let mut row = w.row();
+    row.str(&id_hex(g.design_id))
+        .u64(g.index)
+        .str(g.powertrain.placement.as_str())
+        .str(launch);
+    push_step(&mut row, r);
 }
 
 /// Columns of `maps`.
@@ -350,8 +514,9 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
     s
 }
 
-/// Append one designs row.
-pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary) {
+/// Append one designs row; `launches` holds one cell per entry of [`LAUNCHES`].
+pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary, launches: &[LaunchCell]) {
+    debug_assert_eq!(launches.len(), LAUNCHES.len());
     let d = &g.design;
     let pt = &g.powertrain;
     let mut row = w.row();
@@ -383,4 +548,33 @@ pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary) {
         .f64(s.ratio_max)
         .f64(s.p0_max)
         .f64(s.film_min);
+    for cell in launches {
+        let l = match cell {
+            LaunchCell::Ran(l) => Some(*l),
+            _ => None,
+        };
+        row.str(match cell {
+            LaunchCell::NotRequested => "not_requested",
+            LaunchCell::Rejected(why) => why,
+            LaunchCell::Ran(l) if l.feasible => "ok",
+            LaunchCell::Ran(_) => "infeasible",
+        });
+        let n = |f: fn(&LaunchSummary) -> usize| l.map(|l| f(l).min(u32::MAX as usize) as u32);
+        let x = |f: fn(&LaunchSummary) -> Option<f64>| l.and_then(f);
+        row.opt_u32(n(|l| l.steps))
+            .opt_f64(x(|l| Some(l.final_speed_kmh)))
+            .opt_f64(x(|l| Some(l.motor_energy_j)))
+            .opt_f64(x(|l| l.motor_alone_until_kmh))
+            .opt_f64(x(|l| l.motor_active_until_kmh))
+            .opt_f64(x(|l| l.cr_min))
+            .opt_f64(x(|l| l.cr_max))
+            .opt_f64(x(|l| l.cvt_efficiency_mean))
+            .opt_f64(x(|l| Some(l.engine_energy_j)))
+            .opt_f64(x(|l| Some(l.fuel_g)))
+            .opt_f64(x(|l| l.time_to_100_kmh_s))
+            .opt_u32(n(|l| l.gross_slip_steps))
+            .opt_u32(n(|l| l.cavity_not_ok_steps))
+            .opt_u32(n(|l| l.engine_overload_steps))
+            .opt_u32(n(|l| l.unmet_demand_steps));
+    }
 }

@@ -10,6 +10,7 @@
 //! | [`control`] | ratio control (θ from engine power and speed, with slip) |
 //! | [`profile`] | the paper's 25-s launch, full-load launch, CSV speed-time table |
 //! | [`launch`] | lockstep batch of launches over the batch solver, summaries |
+//! | [`series`] | the time series table (Parquet columns with units) |
 //! | [`plot`] | figures 5-7 of the paper and the CVT state over speed |
 //!
 //! The default vehicle is `data/vehicle.toml` (Table 2, Eq. 24 constants, the paper's motor,
@@ -23,6 +24,7 @@ pub mod motor;
 pub mod plot;
 pub mod profile;
 pub mod road;
+pub mod series;
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
