@@ -278,4 +278,17 @@ fn built_in_default_runs_and_dry_run_counts() {
         assert_eq!(placements.iter().filter(|x| *x == p).count(), 9, "{p}");
     }
     assert!(str_col(&designs, "status").iter().any(|s| s == "ok"));
+    // The paper's launch ran for every design; the full-load one was not asked for.
+    let paper = str_col(&designs, "paper_25s_status");
+    assert!(paper.iter().all(|s| s == "ok" || s == "infeasible"), "{paper:?}");
+    assert!(str_col(&designs, "full_load_100kmh_status")
+        .iter()
+        .all(|s| s == "not_requested"));
+    let steps = u32_col(&designs, "paper_25s_steps");
+    let launches = concat(&read(&out.join("launches/chunk=000000/part-0.parquet")));
+    assert_eq!(
+        launches.num_rows(),
+        steps.iter().map(|s| *s as usize).sum::<usize>()
+    );
+    assert!(steps.iter().all(|s| *s == 101), "25 s at dt 0.25 s: {steps:?}");
 }

@@ -7,8 +7,12 @@ use common::*;
 use std::collections::BTreeSet;
 use std::path::Path;
 
+// With a short launch (full load to 100 km/h at dt = 1 s) so launches/ is sharded too.
 const SWEEP: &str = r#"
 name = "shards"
+[vehicle]
+launches = ["full_load_100kmh"]
+dt = 1.0
 [axes]
 "geometry.half_cone_angle_deg" = [55.0, 60.0, 65.0]
 "lubricant.zeta" = { sample = [0.06, 0.1] }

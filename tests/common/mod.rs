@@ -41,15 +41,13 @@ pub fn column_strings(a: &dyn Array) -> Vec<String> {
     match a.data_type() {
         DataType::Float64 => a
             .as_primitive::<Float64Type>()
-            .values()
             .iter()
-            .map(|v| format!("{:016x}", v.to_bits()))
+            .map(|v| v.map_or("<null>".to_string(), |v| format!("{:016x}", v.to_bits())))
             .collect(),
         DataType::UInt32 => a
             .as_primitive::<UInt32Type>()
-            .values()
             .iter()
-            .map(|v| v.to_string())
+            .map(|v| v.map_or("<null>".to_string(), |v| v.to_string()))
             .collect(),
         DataType::UInt64 => a
             .as_primitive::<UInt64Type>()
@@ -75,7 +73,13 @@ pub struct Table {
 }
 
 pub fn table(batches: &[RecordBatch]) -> Table {
-    let schema = batches.first().map(|b| b.schema()).expect("at least one batch");
+    // A file without rows (e.g. a chunk whose launches were all rejected) has no batches.
+    let Some(schema) = batches.first().map(|b| b.schema()) else {
+        return Table {
+            columns: Vec::new(),
+            rows: Vec::new(),
+        };
+    };
     let columns: Vec<String> = schema.fields().iter().map(|f| f.name().clone()).collect();
     let mut rows = Vec::new();
     for b in batches {
