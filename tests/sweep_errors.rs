@@ -128,6 +128,10 @@ fn bounds_outside_the_admissible_space_are_refused() {
     assert_has(&m, &["bad.toml:2:", "grid.input_torque", "[0, 100000] N·m"]);
     let m = err("[vehicle]\nmotor = { power = -1.0 }\n");
     assert_has(&m, &["bad.toml:2:", "vehicle.motor.power", "[0, 1000000] W"]);
+    let m = err("[vehicle]\ndt = 2.0\n");
+    assert_has(&m, &["bad.toml:2:", "vehicle.dt", "outside", "s"]);
+    let m = err("[vehicle]\nlaunches = [\"paper_25s\", \"paper_25s\"]\n");
+    assert_has(&m, &["bad.toml:2:", "vehicle.launches", "twice"]);
     let m = err("[axes]\n\"lubricant.zeta\" = { sample = [0.05, 0.1] }\n[sample]\nmethod = \"sobol\"\ncount = 100000\n");
     assert_has(&m, &["bad.toml:5:", "sample.count", "65536", "lhs"]);
     let m = err("[axes]\n\"lubricant.zeta\" = { sample = [0.05, 0.1] }\n");
