@@ -42,7 +42,8 @@ pub fn theta_for_ideal_ratio(design: &Design, rho: f64) -> (f64, bool) {
         Some(r) => r,
         None => return (lim, true),
     };
-    if !(rho > rmin) {
+    // Also for a NaN ratio.
+    if rho.partial_cmp(&rmin) != Some(std::cmp::Ordering::Greater) {
         return (lim, true);
     }
     if rho >= rmax {

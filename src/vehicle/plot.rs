@@ -13,6 +13,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// A labelled quantity of a step (None: not plotted there).
+type Curve<'a> = (&'a str, &'a dyn Fn(&super::launch::StepRecord) -> Option<f64>);
+
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 #[derive(Debug, thiserror::Error)]
@@ -179,7 +182,7 @@ fn panels<DB: DrawingBackend>(
     title: &str,
     x_desc: &str,
     x: &dyn Fn(&super::launch::StepRecord) -> f64,
-    ys: &[(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>)],
+    ys: &[Curve],
     cases: &[Labeled],
 ) -> DrawResult {
     root.fill(&WHITE).map_err(e2s)?;
@@ -268,7 +271,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
     files.extend(both!(dir, "fig5_engine_incidence", |r| engine_map(
         r, engine, cases
     ))?);
-    let motor: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 3] = [
+    let motor: [Curve; 3] = [
         ("motor speed [rpm]", &|r| Some(rad_s_to_rpm(r.motor_speed))),
         ("motor torque [N·m]", &|r| Some(r.motor_torque)),
         ("motor power [kW]", &|r| Some(r.motor_power * 1e-3)),
@@ -281,7 +284,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
         &motor,
         cases
     ))?);
-    let share: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 2] = [
+    let share: [Curve; 2] = [
         ("motor share of traction energy [%]", &|r| {
             let tot = r.motor_energy + r.engine_energy;
             (tot > 0.0).then(|| 100.0 * r.motor_energy / tot)
@@ -297,7 +300,7 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
         cases
     ))?);
     let ok = |r: &super::launch::StepRecord| r.cavity_status == Status::Ok;
-    let cvt: [(&str, &dyn Fn(&super::launch::StepRecord) -> Option<f64>); 4] = [
+    let cvt: [Curve; 4] = [
         ("tilt θ [deg]", &|r| Some(r.theta.to_degrees())),
         ("cavity ratio ω_out/ω_in [-]", &|r| ok(r).then_some(r.ratio)),
         ("global slip cr [%]", &|r| ok(r).then_some(100.0 * r.cr)),

@@ -131,7 +131,11 @@ impl Profile {
                 if times[0] != 0.0 {
                     return bad(format!("table must start at time 0 s (starts at {} s)", times[0]));
                 }
-                if times.windows(2).any(|w| !(w[1] > w[0])) || times.iter().any(|t| !t.is_finite()) {
+                if times
+                    .windows(2)
+                    .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+                    || times.iter().any(|t| !t.is_finite())
+                {
                     return bad("table times must increase strictly".into());
                 }
                 if let Some(v) = speeds
