@@ -146,6 +146,26 @@ def main():
     check(json.loads(kv["units"])["p0_max"] == "Pa", "duckdb: units metadata")
     check(kv["backend"] in ("cpu", "gpu"), f"duckdb: backend {kv['backend']!r}")
 
+    # Launches (when the sweep ran any): rows = Σ steps of the designs' launch columns; the
+    # summary columns are nullable float64 with units; one launch name per requested launch.
+    if (out / "launches").is_dir():
+        launches = ds.dataset(out / "launches", format="parquet", partitioning="hive").to_table()
+        want = 0
+        for name in ("paper_25s", "full_load_100kmh"):
+            want += pa.compute.sum(designs[f"{name}_steps"]).as_py() or 0
+            check(designs.schema.field(f"{name}_motor_energy_j").type == pa.float64(), f"{name}_motor_energy_j type")
+            check(units[f"{name}_motor_energy_j"] == "J", f"{name}_motor_energy_j unit")
+        check(launches.num_rows == want, f"pyarrow: launches has {launches.num_rows} rows, want {want}")
+        first_launch = next(iter(sorted((out / "launches").glob("*/*.parquet"))))
+        lunits = check_file_metadata(first_launch)
+        check(lunits["speed"] == "m/s" and lunits["motor_power"] == "W", "launches units JSON")
+        n = con.execute(
+            f"select count(*) from read_parquet('{out / 'launches' / '*' / '*.parquet'}', hive_partitioning = true)"
+        ).fetchone()[0]
+        check(n == want, f"duckdb: launches has {n} rows, want {want}")
+        pl_l = pl.scan_parquet(str(out / "launches" / "*" / "*.parquet"), hive_partitioning=True).collect()
+        check(pl_l.height == want, f"polars: launches has {pl_l.height} rows, want {want}")
+
     print(
         f"read_back: ok: pyarrow {pa.__version__}, polars {pl.__version__}, duckdb {duckdb.__version__}: "
         f"{n_designs} designs, {n_designs * n_points} map rows ({ok_pa} ok), units and metadata present"
