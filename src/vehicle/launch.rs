@@ -41,8 +41,20 @@ use serde::Serialize;
 
 /// Largest ratio-control / torque iterations per step.
 pub const MAX_ITERATIONS: u32 = 20;
-/// Relative tolerance of the per-step iteration (torque and ratio).
+/// Relative tolerance of the per-step iteration (torque and ratio) on the f64 CPU backend.
 pub const ITERATION_RTOL: f64 = 1e-9;
+/// The same on an f32 GPU backend: its cavity solves carry ~1e-6 relative noise, so 1e-9 is
+/// never reached there (every step would run [`MAX_ITERATIONS`] and end `not_converged`).
+/// 1e-5 matches the GPU's validated tolerances (ratio 1e-5 relative, cr 1e-5).
+pub const ITERATION_RTOL_F32: f64 = 1e-5;
+
+/// The per-step iteration tolerance for the backend that answers the solves.
+pub fn iteration_rtol(solver: &Solver) -> f64 {
+    match solver.backend_name() {
+        "gpu" => ITERATION_RTOL_F32,
+        _ => ITERATION_RTOL,
+    }
+}
 
 /// One launch to simulate.
 #[derive(Debug, Clone)]
@@ -523,7 +535,7 @@ fn plan_solve(case: &LaunchCase, fx: &Fixed, p: &mut Plan, w_eng_prev: f64, dt: 
 }
 
 /// Take a cavity result into the iteration; returns whether the step has converged.
-fn absorb(case: &LaunchCase, fx: &Fixed, p: &mut Plan, r: CavityResult) -> bool {
+fn absorb(case: &LaunchCase, fx: &Fixed, p: &mut Plan, r: CavityResult, tol: f64) -> bool {
     p.last = r;
     p.solved = true;
     p.iterations += 1;
@@ -541,7 +553,6 @@ fn absorb(case: &LaunchCase, fx: &Fixed, p: &mut Plan, r: CavityResult) -> bool 
     if at_lim {
         p.rho_lim_est = r.ratio;
     }
-    let tol = ITERATION_RTOL;
     let torque_ok = !case.profile.is_prescribed()
         || (fx.nc * r.output_torque - p.t4_req).abs() <= tol * p.t4_req.abs().max(1e-6);
     let ratio_ok = if p.locked && !p.clamped {
@@ -748,6 +759,7 @@ pub fn run_launches(solver: &Solver, cases: &[LaunchCase]) -> Result<Vec<LaunchO
     }
     let designs: Vec<Design> = cases.iter().map(|c| c.design).collect();
     let mut runs: Vec<CaseRun> = cases.iter().map(CaseRun::new).collect();
+    let tol = iteration_rtol(solver);
     loop {
         // Start a step for every unfinished case.
         let mut active: Vec<usize> = Vec::new();
@@ -794,7 +806,7 @@ pub fn run_launches(solver: &Solver, cases: &[LaunchCase]) -> Result<Vec<LaunchO
             for (&i, res) in pending.iter().zip(results) {
                 let r = &mut runs[i];
                 r.solves += 1;
-                if absorb(&cases[i], &r.fixed, &mut r.plan, res) {
+                if absorb(&cases[i], &r.fixed, &mut r.plan, res, tol) {
                     r.plan.converged = true;
                 } else {
                     still.push(i);
