@@ -571,6 +571,7 @@ fn finish_step(
     time: f64,
     w_eng_prev: f64,
     prev: Option<&StepRecord>,
+    iteration_tol: f64,
 ) -> StepRecord {
     let veh = &case.vehicle;
     let (b, d, e) = (&veh.body, &veh.driveline, &veh.engine);
@@ -730,7 +731,9 @@ fn finish_step(
     } else {
         StepStatus::Ok
     };
-    let tol = 1e-6 * p.t9_req.abs().max(1.0);
+    // A deficit below what the step iteration resolves (10× its tolerance, at least 1e-6)
+    // is convergence noise, not an unmet demand.
+    let tol = (10.0 * iteration_tol).max(1e-6) * p.t9_req.abs().max(1.0);
     if rec.wheel_torque_deficit > tol {
         rec.step_status = StepStatus::UnmetDemand;
     }
@@ -818,7 +821,15 @@ pub fn run_launches(solver: &Solver, cases: &[LaunchCase]) -> Result<Vec<LaunchO
         for &i in &active {
             let c = &cases[i];
             let r = &mut runs[i];
-            let rec = finish_step(c, &r.fixed, &r.plan, r.t, r.w_eng_prev, r.series.steps.last());
+            let rec = finish_step(
+                c,
+                &r.fixed,
+                &r.plan,
+                r.t,
+                r.w_eng_prev,
+                r.series.steps.last(),
+                tol,
+            );
             r.w_eng_prev = rec.engine_speed;
             let p_ss = rec.engine_power - rec.inertia_power_engine;
             if p_ss > 100.0 && r.plan.p_down > 0.0 {
