@@ -1,0 +1,56 @@
+//! A launch on the GPU backend gives the CPU's results within the GPU tolerances.
+//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1.
+
+use tcvt::batch::Solver;
+use tcvt::gpu::GpuContext;
+use tcvt::vehicle::launch::{run_launches, LaunchCase};
+use tcvt::vehicle::Placement;
+
+#[test]
+fn paper_launches_agree_on_cpu_and_gpu() {
+    let ctx = match GpuContext::new() {
+        Ok(c) => c,
+        Err(e) => {
+            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("\n*** SKIPPED paper_launches_agree_on_cpu_and_gpu: no GPU adapter ({e}) ***\n");
+            return;
+        }
+    };
+    let gpu = Solver::gpu(ctx).expect("GPU solver");
+    let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
+        .into_iter()
+        .map(|p| LaunchCase {
+            dt: 0.25,
+            ..LaunchCase::paper(p)
+        })
+        .collect();
+    let c = run_launches(&Solver::cpu(), &cases).expect("CPU launches");
+    let g = run_launches(&gpu, &cases).expect("GPU launches");
+    for (a, b) in c.iter().zip(&g) {
+        let (a, b) = (&a.summary, &b.summary);
+        let name = a.placement.as_str();
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1.0);
+        assert_eq!(a.steps, b.steps, "{name}: steps");
+        for (what, x, y) in [
+            ("motor_energy_j", a.motor_energy_j, b.motor_energy_j),
+            ("engine_energy_j", a.engine_energy_j, b.engine_energy_j),
+            ("fuel_g", a.fuel_g, b.fuel_g),
+            ("wheel_energy_j", a.wheel_energy_j, b.wheel_energy_j),
+        ] {
+            assert!(rel(x, y) < 1e-3, "{name}: {what} CPU {x} vs GPU {y}");
+        }
+        assert_eq!(a.gross_slip_steps, b.gross_slip_steps, "{name}: gross-slip steps");
+        assert_eq!(
+            a.unmet_demand_steps, b.unmet_demand_steps,
+            "{name}: unmet-demand steps"
+        );
+        if let (Some(x), Some(y)) = (a.cvt_efficiency_mean, b.cvt_efficiency_mean) {
+            assert!(
+                (x - y).abs() < 1e-4,
+                "{name}: mean CVT efficiency CPU {x} vs GPU {y}"
+            );
+        }
+    }
+}
