@@ -238,17 +238,7 @@ fn killed_then_resumed_with_launches_equals_a_clean_run() {
     run(&file, &clean, "1");
 
     let killed = dir.path().join("killed");
-    let mut child = tcvt()
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "-o",
-            killed.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--chunk",
-            "1",
-        ])
+    let mut child = sweep_cmd(&file, &killed)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()

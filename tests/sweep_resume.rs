@@ -23,17 +23,7 @@ input_speed_rpm = [1500.0, 3000.0]
 "#;
 
 fn spawn(file: &Path, out: &Path) -> Child {
-    tcvt()
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--chunk",
-            "1",
-        ])
+    sweep_cmd(file, out)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

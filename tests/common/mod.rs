@@ -14,6 +14,23 @@ pub fn tcvt() -> Command {
 }
 
 /// Write `text` as `name` in `dir`, returning its path.
+/// `tcvt sweep FILE -o OUT --backend cpu --chunk 1`: the one-design-per-chunk run the
+/// interruption tests kill and resume.
+pub fn sweep_cmd(file: &Path, out: &Path) -> Command {
+    let mut c = tcvt();
+    c.args([
+        "sweep",
+        file.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--chunk",
+        "1",
+    ]);
+    c
+}
+
 pub fn write_sweep(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
