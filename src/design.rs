@@ -10,8 +10,10 @@
 //! - Designs that are well-formed but physically infeasible (r_a ≥ R, a roller rim that
 //!   misses the torus, ...) are *results*: the cavity solve reports `infeasible_geometry`.
 
+use crate::fields::fmt_num;
+use crate::fields::{self, real, whole, Bounds, Config, ConfigError, Field, Origin};
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Which radius Eq. 6 uses for the roller's normal curvature along the rolling direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -219,124 +221,81 @@ impl Lubricant {
     ];
 }
 
-/// A field that failed validation.
-#[derive(Debug, thiserror::Error)]
-pub enum DesignError {
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        file: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("{file}: {source}")]
-    Parse {
-        file: PathBuf,
-        #[source]
-        source: toml::de::Error,
-    },
-    #[error("{file}: field `{field}` = {value}: allowed range {range}")]
-    OutOfRange {
-        file: String,
-        field: &'static str,
-        value: String,
-        range: String,
-    },
-}
+/// A design file that cannot be read or accepted (the shared loader's error).
+pub type DesignError = ConfigError;
 
-/// One admissible range, used by validation, the property tests and sweep bounds.
-#[derive(Debug, Clone, Copy)]
-pub struct FieldRange {
-    pub field: &'static str,
-    pub unit: &'static str,
-    /// Inclusive lower bound unless `lo_open`.
-    pub lo: f64,
-    pub lo_open: bool,
-    /// Inclusive upper bound unless `hi_open`.
-    pub hi: f64,
-    pub hi_open: bool,
-}
-
-impl FieldRange {
-    const fn closed(field: &'static str, unit: &'static str, lo: f64, hi: f64) -> Self {
-        FieldRange {
-            field,
-            unit,
-            lo,
-            lo_open: false,
-            hi,
-            hi_open: false,
-        }
-    }
-    const fn open_lo(field: &'static str, unit: &'static str, lo: f64, hi: f64) -> Self {
-        FieldRange {
-            field,
-            unit,
-            lo,
-            lo_open: true,
-            hi,
-            hi_open: false,
-        }
-    }
-    const fn open_hi(field: &'static str, unit: &'static str, lo: f64, hi: f64) -> Self {
-        FieldRange {
-            field,
-            unit,
-            lo,
-            lo_open: false,
-            hi,
-            hi_open: true,
-        }
-    }
-
-    pub fn contains(&self, v: f64) -> bool {
-        if !v.is_finite() {
-            return false;
-        }
-        let lo_ok = if self.lo_open { v > self.lo } else { v >= self.lo };
-        let hi_ok = if self.hi_open { v < self.hi } else { v <= self.hi };
-        lo_ok && hi_ok
-    }
-
-    pub fn describe(&self) -> String {
-        format!(
-            "{}{}, {}{} {}",
-            if self.lo_open { "(" } else { "[" },
-            self.lo,
-            self.hi,
-            if self.hi_open { ")" } else { "]" },
-            self.unit
-        )
-    }
-}
-
-/// The admissible ranges of every numeric design field, by its TOML path.
-pub const RANGES: &[FieldRange] = &[
-    FieldRange::closed("geometry.cavity_radius", "m", 0.005, 0.5),
-    FieldRange::closed("geometry.torus_radius", "m", 0.005, 1.0),
-    FieldRange::closed("geometry.half_cone_angle_deg", "deg", 20.0, 85.0),
-    FieldRange::open_lo("geometry.roller_profile_radius", "m", 0.0, 1.0),
-    FieldRange::open_lo("geometry.theta_limit_deg", "deg", 0.0, 80.0),
-    FieldRange::closed("material.disk_youngs_modulus", "Pa", 1e9, 1e12),
-    FieldRange::open_hi("material.disk_poisson", "-", 0.0, 0.5),
-    FieldRange::closed("material.roller_youngs_modulus", "Pa", 1e9, 1e12),
-    FieldRange::open_hi("material.roller_poisson", "-", 0.0, 0.5),
-    FieldRange::closed("lubricant.eta0", "Pa·s", 1e-5, 10.0),
-    FieldRange::closed("lubricant.eta_inf", "Pa·s", 1e-7, 1.0),
-    FieldRange::closed("lubricant.cp", "Pa", 1e6, 1e10),
-    FieldRange::closed("lubricant.z1", "-", 0.1, 2.0),
-    FieldRange::closed("lubricant.tau_l0", "Pa", 1e5, 1e9),
-    FieldRange::closed("lubricant.zeta", "-", 0.0, 0.5),
-    FieldRange::closed("cam.lead", "m", 1e-4, 1.0),
-    FieldRange::closed("cam.preload", "N", 0.0, 1e6),
-    FieldRange::closed("bearing.coefficient", "N·m/N^e", 0.0, 1e-2),
-    FieldRange::closed("bearing.exponent", "-", 0.5, 2.0),
-    FieldRange::closed("rollers_per_cavity", "-", 1.0, 4.0),
-    FieldRange::closed("cavities", "-", 1.0, 4.0),
+/// The registry of every numeric design field, by its TOML path: unit, admissible range and
+/// why (see [`crate::fields`]). Validation, sweep axes, the designs table's columns and the
+/// design id all read this list. Bounds admit what is a design at all; designs that are
+/// well-formed but infeasible (r_a ≥ R, ...) are results (`infeasible_geometry`).
+pub const RANGES: &[Field<Design>] = &[
+    real!(geometry.cavity_radius, "m", Bounds::closed(0.005, 0.5),
+        "R from a 5 mm micro drive to 0.5 m, past the largest half-toroidal units (R ≈ 0.1 m); Table 3: 40 mm"),
+    real!(geometry.torus_radius, "m", Bounds::closed(0.005, 1.0),
+        "Y0 as R, scaled by Table 3's Y0/R ≈ 1.6 with room; Y0 > R is the solve's feasibility check"),
+    real!(geometry.half_cone_angle_deg, "deg", Bounds::closed(20.0, 85.0),
+        "γ sets h = R cos γ: below 20° the roller rim meets the disk axis, above 85° the disks flatten; Table 3: 60°"),
+    real!(geometry.roller_profile_radius, "m", Bounds::closed(1e-3, 1.0),
+        "r_a ≥ 1 mm (a fifth of the smallest R): below, a needle contact whose Hertz ellipse is not small against \
+         the bodies (1e-9 m gave p0 = 3e14 Pa); r_a < R is the solve's feasibility check; Table 3: 32 mm"),
+    real!(geometry.theta_limit_deg, "deg", Bounds::open_lo(0.0, 80.0),
+        "a positive tilt range; at 80° the roller axis nears the disk axis; Table 3: 33.52° (ratios 0.4328-2.3103)"),
+    real!(material.disk_youngs_modulus, "Pa", Bounds::closed(1e9, 1e12),
+        "from stiff polymers (~1-3 GPa) to 1 TPa (tungsten carbide 0.6 TPa); steel 210 GPa"),
+    real!(material.disk_poisson, "-", Bounds::open_hi(0.0, 0.5),
+        "isotropic solids without auxetics, below the incompressible 0.5; steel 0.3"),
+    real!(material.roller_youngs_modulus, "Pa", Bounds::closed(1e9, 1e12),
+        "from stiff polymers (~1-3 GPa) to 1 TPa (tungsten carbide 0.6 TPa); steel 210 GPa"),
+    real!(material.roller_poisson, "-", Bounds::open_hi(0.0, 0.5),
+        "isotropic solids without auxetics, below the incompressible 0.5; steel 0.3"),
+    real!(lubricant.eta0, "Pa·s", Bounds::closed(1e-5, 10.0),
+        "from a gas (air 1.8e-5 Pa·s) to a cold heavy gear oil (~10 Pa·s); Table 3: 3.25 mPa·s"),
+    real!(lubricant.eta_inf, "Pa·s", Bounds::closed(1e-7, 1.0),
+        "Roelands' pole viscosity is 6.31e-5 Pa·s; must also stay below η0 (cross-field rule)"),
+    real!(lubricant.cp, "Pa", Bounds::closed(1e6, 1e10),
+        "about two decades around Roelands' pole pressure 1.96e8 Pa"),
+    real!(lubricant.z1, "-", Bounds::closed(0.1, 2.0),
+        "Roelands' pressure-viscosity index is 0.4-1.1 for mineral and traction oils; Table 3: 0.85"),
+    real!(lubricant.tau_l0, "Pa", Bounds::closed(1e5, 1e9),
+        "limiting shear stress at ambient pressure, ~2e7 Pa for traction fluids; 1 GPa is steel's shear strength"),
+    real!(lubricant.zeta, "-", Bounds::closed(0.0, 0.5),
+        "∂τ_L/∂p is 0.03-0.1 for traction fluids; 0.5 is past any measured fluid"),
+    real!(cam.lead, "m", Bounds::closed(1e-4, 1.0),
+        "per revolution: 0.1 mm (extreme clamping) to 1 m (almost none); Table 3: 17.2 mm"),
+    real!(cam.preload, "N", Bounds::closed(0.0, 1e6),
+        "disc-spring preload from none to 1 MN (far past any cavity's clamping)"),
+    real!(bearing.coefficient, "N·m/N^e", Bounds::closed(0.0, 1e-2),
+        "Eq. 23's c from a lossless bearing to 200× Table 3's 4.6e-5"),
+    real!(bearing.exponent, "-", Bounds::closed(0.5, 2.0),
+        "rolling-bearing friction grows with load to a power of 0.5-2; Table 3: 1.03"),
+    whole!(rollers_per_cavity, "-", Bounds::closed(1.0, 4.0),
+        "half-toroidal CVTs run 2 or 3 rollers per cavity; 4 is the most that fit around the disks"),
+    whole!(cavities, "-", Bounds::closed(1.0, 4.0),
+        "one or two cavities in production (double cavity); up to 4 for studies"),
 ];
 
-/// The range of one field by its TOML path.
-pub fn range_of(field: &str) -> Option<&'static FieldRange> {
-    RANGES.iter().find(|r| r.field == field)
+/// The registry entry of a field by its TOML path.
+pub fn range_of(field: &str) -> Option<&'static Field<Design>> {
+    fields::find(RANGES, field)
+}
+
+impl Config for Design {
+    fn fields() -> &'static [Field<Design>] {
+        RANGES
+    }
+
+    /// η∞ < η0 (Eq. 18's Roelands form needs the pole below the atmospheric viscosity).
+    fn check(&self, at: &Origin) -> Result<(), ConfigError> {
+        let l = &self.lubricant;
+        if l.eta_inf >= l.eta0 {
+            return Err(at.out_of(
+                "lubricant.eta_inf",
+                l.eta_inf,
+                format!("(0, eta0 = {}) Pa·s", fmt_num(l.eta0)),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Design {
@@ -352,109 +311,28 @@ impl Design {
 
     /// Value of a numeric field by its TOML path (the inverse of [`Design::set_field`]).
     pub fn field(&self, path: &str) -> Option<f64> {
-        let g = &self.geometry;
-        let m = &self.material;
-        let l = &self.lubricant;
-        Some(match path {
-            "geometry.cavity_radius" => g.cavity_radius,
-            "geometry.torus_radius" => g.torus_radius,
-            "geometry.half_cone_angle_deg" => g.half_cone_angle_deg,
-            "geometry.roller_profile_radius" => g.roller_profile_radius,
-            "geometry.theta_limit_deg" => g.theta_limit_deg,
-            "material.disk_youngs_modulus" => m.disk_youngs_modulus,
-            "material.disk_poisson" => m.disk_poisson,
-            "material.roller_youngs_modulus" => m.roller_youngs_modulus,
-            "material.roller_poisson" => m.roller_poisson,
-            "lubricant.eta0" => l.eta0,
-            "lubricant.eta_inf" => l.eta_inf,
-            "lubricant.cp" => l.cp,
-            "lubricant.z1" => l.z1,
-            "lubricant.tau_l0" => l.tau_l0,
-            "lubricant.zeta" => l.zeta,
-            "cam.lead" => self.cam.lead,
-            "cam.preload" => self.cam.preload,
-            "bearing.coefficient" => self.bearing.coefficient,
-            "bearing.exponent" => self.bearing.exponent,
-            "rollers_per_cavity" => self.rollers_per_cavity as f64,
-            "cavities" => self.cavities as f64,
-            _ => return None,
-        })
+        range_of(path).map(|f| (f.get)(self))
     }
 
     /// Set a numeric field by its TOML path; `false` if there is no such field.
     /// Integer fields are rounded.
     pub fn set_field(&mut self, path: &str, v: f64) -> bool {
-        let g = &mut self.geometry;
-        let m = &mut self.material;
-        let l = &mut self.lubricant;
-        match path {
-            "geometry.cavity_radius" => g.cavity_radius = v,
-            "geometry.torus_radius" => g.torus_radius = v,
-            "geometry.half_cone_angle_deg" => g.half_cone_angle_deg = v,
-            "geometry.roller_profile_radius" => g.roller_profile_radius = v,
-            "geometry.theta_limit_deg" => g.theta_limit_deg = v,
-            "material.disk_youngs_modulus" => m.disk_youngs_modulus = v,
-            "material.disk_poisson" => m.disk_poisson = v,
-            "material.roller_youngs_modulus" => m.roller_youngs_modulus = v,
-            "material.roller_poisson" => m.roller_poisson = v,
-            "lubricant.eta0" => l.eta0 = v,
-            "lubricant.eta_inf" => l.eta_inf = v,
-            "lubricant.cp" => l.cp = v,
-            "lubricant.z1" => l.z1 = v,
-            "lubricant.tau_l0" => l.tau_l0 = v,
-            "lubricant.zeta" => l.zeta = v,
-            "cam.lead" => self.cam.lead = v,
-            "cam.preload" => self.cam.preload = v,
-            "bearing.coefficient" => self.bearing.coefficient = v,
-            "bearing.exponent" => self.bearing.exponent = v,
-            "rollers_per_cavity" => self.rollers_per_cavity = v.round().max(0.0) as u32,
-            "cavities" => self.cavities = v.round().max(0.0) as u32,
-            _ => return false,
-        }
-        true
+        range_of(path).map(|f| (f.set)(self, v)).is_some()
     }
 
     /// Check every field against [`RANGES`]; `origin` names the file (or "built-in").
     pub fn validate(&self, origin: &str) -> Result<(), DesignError> {
-        for r in RANGES {
-            let v = self.field(r.field).expect("every range names a field");
-            if !r.contains(v) {
-                return Err(DesignError::OutOfRange {
-                    file: origin.to_string(),
-                    field: r.field,
-                    value: format!("{v}"),
-                    range: r.describe(),
-                });
-            }
-        }
-        if self.lubricant.eta_inf >= self.lubricant.eta0 {
-            return Err(DesignError::OutOfRange {
-                file: origin.to_string(),
-                field: "lubricant.eta_inf",
-                value: format!("{}", self.lubricant.eta_inf),
-                range: format!("(0, eta0 = {}) Pa·s", self.lubricant.eta0),
-            });
-        }
-        Ok(())
+        fields::validate(self, &Origin::named(origin))
     }
 
     /// Parse and validate a design from TOML text.
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Design, DesignError> {
-        let d: Design = toml::from_str(text).map_err(|e| DesignError::Parse {
-            file: origin.to_path_buf(),
-            source: e,
-        })?;
-        d.validate(&origin.display().to_string())?;
-        Ok(d)
+        fields::parse(text, &origin.display().to_string())
     }
 
     /// Load and validate a design file.
     pub fn load(path: &Path) -> Result<Design, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
-        Self::from_toml_str(&text, path)
+        fields::load(path)
     }
 
     /// The design as TOML (what `tcvt` writes next to its outputs, and a template to copy).

@@ -6,10 +6,12 @@
 
 pub mod batch;
 pub mod design;
+pub mod fields;
 pub mod gpu;
 pub mod output;
 pub mod physics;
 pub mod sweep;
+pub mod units;
 pub mod vehicle;
 
 pub use design::Design;

@@ -7,10 +7,11 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use tcvt::batch::{BackendChoice, Job, Solver};
+use tcvt::fields::fmt_num;
 use tcvt::physics::OperatingPoint;
 use tcvt::sweep::generate::id_hex;
 use tcvt::sweep::runner::default_chunk;
-use tcvt::sweep::spec::{Target, Values};
+use tcvt::sweep::spec::Target;
 use tcvt::sweep::{self, Layout, Progress, RunOptions, Shard, SweepError, SweepSpec};
 
 #[derive(Debug, Args)]
@@ -244,10 +245,72 @@ pub fn run(args: SweepArgs) -> Result<()> {
 }
 
 fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
-    let ppd = spec.grid.points();
-    let chunk = args.chunk.unwrap_or_else(|| default_chunk(ppd));
-    let layout = Layout::new(spec, args.limit, chunk);
-    let (own_chunks, own_designs) = layout.owned(args.shard);
+    let plan = DryRunPlan::new(spec, args);
+    print_plan(spec, &plan, args);
+    let timing = time_first_design(spec, solver)?;
+    print_estimate(spec, solver, &plan, &timing);
+    print_first_designs(spec, &plan);
+    Ok(())
+}
+
+/// What a dry run counts: the layout, and the work this shard owns.
+struct DryRunPlan {
+    layout: Layout,
+    /// Points per design.
+    ppd: usize,
+    own_chunks: u64,
+    own_designs: u64,
+    /// Map solves: designs differing only in powertrain parameters share their cavity's.
+    solves: u64,
+    /// Time steps of one design's launches (all requested profiles).
+    launch_steps: f64,
+}
+
+impl DryRunPlan {
+    fn new(spec: &SweepSpec, args: &SweepArgs) -> Self {
+        let ppd = spec.grid.points();
+        let chunk = args.chunk.unwrap_or_else(|| default_chunk(ppd));
+        let layout = Layout::new(spec, args.limit, chunk);
+        let (own_chunks, own_designs) = layout.owned(args.shard);
+        let pt_factor: u64 = spec
+            .axes
+            .iter()
+            .filter(|a| a.target.is_powertrain())
+            .map(|a| a.values.len() as u64)
+            .product::<u64>()
+            .max(1);
+        // Launches: the full-load launch is taken as FULL_LOAD_ESTIMATE_S long (it stops at
+        // 100 km/h).
+        let launch_steps: f64 = spec
+            .launches
+            .iter()
+            .map(|l| {
+                let secs = if l == "full_load_100kmh" {
+                    FULL_LOAD_ESTIMATE_S
+                } else {
+                    sweep::spec::launch_profile(l).map_or(0.0, |p| p.duration())
+                };
+                (secs / spec.launch_dt).floor() + 1.0
+            })
+            .sum();
+        DryRunPlan {
+            solves: own_designs.div_ceil(pt_factor) * ppd as u64,
+            layout,
+            ppd,
+            own_chunks,
+            own_designs,
+            launch_steps,
+        }
+    }
+
+    /// ~LAUNCH_ITERATIONS cavity solves per time step and launch (docs/launch.md).
+    fn launch_solves(&self) -> f64 {
+        self.own_designs as f64 * self.launch_steps * LAUNCH_ITERATIONS
+    }
+}
+
+fn print_plan(spec: &SweepSpec, plan: &DryRunPlan, args: &SweepArgs) {
+    let layout = &plan.layout;
     println!("sweep        {} ({})", spec.name, spec.file);
     println!(
         "designs      {} in the sweep{}",
@@ -266,28 +329,31 @@ fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
     }
     println!(
         "points       {} per design ({} tilt × {} torque × {} speed)",
-        ppd,
-        ppd / (spec.grid.torques.len() * spec.grid.speeds.len()).max(1),
+        plan.ppd,
+        plan.ppd / (spec.grid.torques.len() * spec.grid.speeds.len()).max(1),
         spec.grid.torques.len(),
         spec.grid.speeds.len()
     );
     println!(
         "chunks       {} of {} designs; shard {} runs {} chunks, {} designs",
-        layout.chunks, layout.chunk, args.shard, own_chunks, own_designs
+        layout.chunks, layout.chunk, args.shard, plan.own_chunks, plan.own_designs
     );
-    // Designs differing only in powertrain parameters share their cavity's map solves.
-    let pt_factor: u64 = spec
-        .axes
-        .iter()
-        .filter(|a| a.target.is_powertrain())
-        .map(|a| a.values.len() as u64)
-        .product::<u64>()
-        .max(1);
-    let solves = own_designs.div_ceil(pt_factor) * ppd as u64;
-    // Time a few solves of the first design through the chosen backend.
+}
+
+/// A timing of the chosen backend on the first design.
+struct Timing {
+    /// Seconds per cavity solve.
+    per_solve: f64,
+    /// Points timed.
+    points: usize,
+}
+
+/// A few solves of the first design through the chosen backend, after one untimed warm-up
+/// (thread pool start, caches).
+fn time_first_design(spec: &SweepSpec, solver: &Solver) -> Result<Timing> {
     let first = spec.design(0);
-    let pts = spec.points(&first.design);
-    let jobs: Vec<Job> = pts
+    let jobs: Vec<Job> = spec
+        .points(&first.design)
         .iter()
         .filter_map(|p| p.theta.map(|t| (t, p)))
         .take(4 * rayon::current_num_threads())
@@ -302,87 +368,86 @@ fn dry_run(spec: &SweepSpec, solver: &Solver, args: &SweepArgs) -> Result<()> {
             },
         })
         .collect();
-    // One untimed warm-up (thread pool start, caches), then the timed batch.
     solver.solve(&[first.design], &jobs[..jobs.len().min(1)])?;
     let t = Instant::now();
     solver.solve(&[first.design], &jobs)?;
-    let per_solve = t.elapsed().as_secs_f64() / jobs.len().max(1) as f64;
+    Ok(Timing {
+        per_solve: t.elapsed().as_secs_f64() / jobs.len().max(1) as f64,
+        points: jobs.len(),
+    })
+}
+
+fn print_estimate(spec: &SweepSpec, solver: &Solver, plan: &DryRunPlan, timing: &Timing) {
     println!(
         "cavity solves {} (≈ {:.2} ms each on {}, timed on {} points of the first design)",
-        solves,
-        per_solve * 1e3,
+        plan.solves,
+        timing.per_solve * 1e3,
         solver.device_name(),
-        jobs.len()
+        timing.points
     );
-    // Launches: ~LAUNCH_ITERATIONS cavity solves per time step and launch (docs/launch.md);
-    // the full-load launch is taken as FULL_LOAD_ESTIMATE_S long (it stops at 100 km/h).
-    let launch_steps: f64 = spec
-        .launches
-        .iter()
-        .map(|l| {
-            let secs = if l == "full_load_100kmh" {
-                FULL_LOAD_ESTIMATE_S
-            } else {
-                sweep::spec::launch_profile(l).map_or(0.0, |p| p.duration())
-            };
-            (secs / spec.launch_dt).floor() + 1.0
-        })
-        .sum();
-    let launch_solves = own_designs as f64 * launch_steps * LAUNCH_ITERATIONS;
+    let launch_solves = plan.launch_solves();
     if !spec.launches.is_empty() {
         println!(
             "launches     {:?} at dt {} s: {} launches, ≈ {:.0} time steps and ≈ {:.0} cavity solves ({} per step)",
             spec.launches,
             spec.launch_dt,
-            own_designs * spec.launches.len() as u64,
-            own_designs as f64 * launch_steps,
+            plan.own_designs * spec.launches.len() as u64,
+            plan.own_designs as f64 * plan.launch_steps,
             launch_solves,
             LAUNCH_ITERATIONS
         );
     }
     println!(
         "time         ≈ {}",
-        fmt_duration((solves as f64 + launch_solves) * per_solve)
+        fmt_duration((plan.solves as f64 + launch_solves) * timing.per_solve)
     );
     println!(
         "disk         ≈ {} (≈ {} B per map row, {} B per design row, {} B per launch step row, zstd)",
         fmt_bytes(
-            own_designs as f64
-                * (ppd as f64 * MAP_ROW_BYTES + DESIGN_ROW_BYTES + launch_steps * LAUNCH_ROW_BYTES)
+            plan.own_designs as f64
+                * (plan.ppd as f64 * MAP_ROW_BYTES + DESIGN_ROW_BYTES + plan.launch_steps * LAUNCH_ROW_BYTES)
         ),
         MAP_ROW_BYTES,
         DESIGN_ROW_BYTES,
         LAUNCH_ROW_BYTES
     );
-    let show = layout.designs.min(10);
+}
+
+/// A number to 7 significant digits, printed readably (`900`, not `899.9999999999999`).
+fn short_num(v: f64) -> String {
+    fmt_num(format!("{v:.6e}").parse().unwrap_or(v))
+}
+
+/// The first designs of the run (at most 10): index, id and every axis's value.
+fn print_first_designs(spec: &SweepSpec, plan: &DryRunPlan) {
+    let designs = plan.layout.designs;
+    let show = designs.min(10);
     println!("first {show} designs:");
     for i in 0..show {
         let g = spec.design(i);
-        let mut parts = Vec::new();
-        for a in &spec.axes {
-            let v = match (a.target, &a.values) {
-                (Target::Lubricant, Values::Label(_)) => g.lubricant_preset.into(),
-                (Target::Placement, _) => g.powertrain.placement.as_str().into(),
-                (Target::RollerRollingRadius, _) => g.design.geometry.roller_rolling_radius.as_str().into(),
-                (Target::Field(p), _) => format!("{}", g.design.field(p).unwrap_or(f64::NAN)),
-                (Target::MotorPower, _) => format!("{} W", g.powertrain.motor_power),
-                (Target::MotorMaxSpeedRpm, _) => {
-                    format!("{:.1} rpm", g.powertrain.motor_max_speed / sweep::spec::RPM)
+        let label = |t: Target| match t {
+            Target::Lubricant => g.lubricant_preset.to_string(),
+            Target::Placement => g.powertrain.placement.as_str().to_string(),
+            Target::RollerRollingRadius => g.design.geometry.roller_rolling_radius.as_str().to_string(),
+            Target::Design(_) | Target::Motor(_) => {
+                let info = t.info().expect("numeric targets have a field");
+                let v = short_num(t.value(&g.design, &g.powertrain).unwrap_or(f64::NAN));
+                match info.unit {
+                    "-" => v,
+                    unit => format!("{v} {unit}"),
                 }
-                (Target::MotorLambda, _) => format!("{}", g.powertrain.motor_lambda),
-                _ => "?".into(),
-            };
-            parts.push(format!("{}={v}", a.key));
-        }
-        for s in &spec.sampled {
-            if let Target::Field(p) = s.target {
-                parts.push(format!("{}={:.6e}", s.key, g.design.field(p).unwrap_or(f64::NAN)));
             }
-        }
+        };
+        let parts: Vec<String> = spec
+            .axes
+            .iter()
+            .map(|a| (&a.key, a.target))
+            .chain(spec.sampled.iter().map(|s| (&s.key, s.target)))
+            .map(|(key, t)| format!("{key}={}", label(t)))
+            .collect();
         println!("  {i:>6}  {}  {}", id_hex(g.design_id), parts.join("  "));
     }
-    if layout.designs > show {
-        println!("  ... {} more", layout.designs - show);
+    if designs > show {
+        println!("  ... {} more", designs - show);
     }
-    Ok(())
 }

@@ -12,9 +12,9 @@
 //!   jittered uniformly inside the stratum.
 //! - Sobol: Owen-scrambled Sobol (Burley 2020, the `sobol_burley` crate), ≤ 2^16 points.
 
-use super::spec::{apply_num, apply_str, Angle, Powertrain, SampleMethod, SweepSpec, Target, Values};
+use super::spec::{Angle, Powertrain, SampleMethod, SweepSpec, Target, Values};
 use crate::design::{Design, Lubricant, RANGES};
-use crate::physics::geometry::{contact_heights, Attitude};
+use crate::vehicle::control::theta_for_ideal_ratio;
 
 /// One generated design of a sweep.
 #[derive(Debug, Clone, PartialEq)]
@@ -113,10 +113,7 @@ pub fn cavity_id(d: &Design) -> u64 {
     let mut h = FNV_OFFSET;
     for r in RANGES {
         fnv1a(&mut h, r.field.as_bytes());
-        fnv1a(
-            &mut h,
-            &d.field(r.field).unwrap_or(f64::NAN).to_bits().to_le_bytes(),
-        );
+        fnv1a(&mut h, &(r.get)(d).to_bits().to_le_bytes());
     }
     fnv1a(&mut h, d.geometry.roller_rolling_radius.as_str().as_bytes());
     h
@@ -153,39 +150,13 @@ pub fn lubricant_name(l: &Lubricant) -> &'static str {
 }
 
 /// θ [rad] at which the ideal ratio Y_E/Y_S equals `target` (α = β = 0), within the tilt
-/// limit, by bisection (the ratio falls monotonically with θ).
+/// limit: the ratio control's inversion ([`theta_for_ideal_ratio`]); None where the target
+/// lies outside the design's ratio limits.
 pub fn theta_for_ratio(d: &Design, target: f64) -> Option<f64> {
-    let lim = d.theta_limit();
-    let ratio = |th: f64| {
-        contact_heights(
-            d,
-            Attitude {
-                theta: th,
-                alpha: 0.0,
-                beta: 0.0,
-            },
-        )
-        .filter(|(ye, ys)| *ye > 0.0 && *ys > 0.0)
-        .map(|(ye, ys)| ye / ys)
-    };
-    let (mut lo, mut hi) = (-lim, lim);
-    let (r_lo, r_hi) = (ratio(lo)?, ratio(hi)?);
-    if !(target <= r_lo && target >= r_hi) {
-        return None;
+    match theta_for_ideal_ratio(d, target) {
+        (theta, false) => Some(theta),
+        (_, true) => None,
     }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        let r = ratio(mid)?;
-        if r > target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo < 1e-15 {
-            break;
-        }
-    }
-    Some(0.5 * (lo + hi))
 }
 
 impl SweepSpec {
@@ -206,7 +177,7 @@ impl SweepSpec {
         // Labels first (presets before fields: the axes are sorted so), then numbers.
         for (a, &k) in self.axes.iter().zip(&digits) {
             if let Values::Label(v) = &a.values {
-                apply_str(&mut design, &mut pt, a.target, &v[k]);
+                a.target.set_label(&mut design, &mut pt, &v[k]);
                 if a.target == Target::Lubricant {
                     if let Some(p) = Lubricant::PRESETS.iter().find(|p| **p == v[k]) {
                         lubricant_preset = p;
@@ -216,7 +187,7 @@ impl SweepSpec {
         }
         for (a, &k) in self.axes.iter().zip(&digits) {
             if let Values::Num(v) = &a.values {
-                apply_num(&mut design, &mut pt, a.target, v[k]);
+                a.target.set_num(&mut design, &mut pt, v[k]);
             }
         }
         if let Some(s) = self.sample {
@@ -231,7 +202,7 @@ impl SweepSpec {
                 if ax.integer {
                     v = v.round();
                 }
-                apply_num(&mut design, &mut pt, ax.target, v);
+                ax.target.set_num(&mut design, &mut pt, v);
             }
         }
         let cavity = cavity_id(&design);
@@ -305,6 +276,7 @@ mod tests {
 
     #[test]
     fn theta_for_ratio_inverts_the_ideal_ratio() {
+        use crate::physics::geometry::{contact_heights, Attitude};
         let d = Design::default();
         let th = theta_for_ratio(&d, 1.0).unwrap();
         assert!(th.abs() < 1e-12, "{th}");

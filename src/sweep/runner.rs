@@ -186,9 +186,9 @@ pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &
     let pt = &g.powertrain;
     let mut vehicle = vehicle.clone();
     vehicle.motor = Motor {
-        max_power: pt.motor_power,
+        power: pt.motor_power,
         max_speed_rpm: rad_s_to_rpm(pt.motor_max_speed),
-        speed_ratio: pt.motor_lambda,
+        lambda: pt.motor_lambda,
     };
     Some(LaunchCase {
         vehicle,
@@ -402,7 +402,7 @@ pub fn run(
     let maps_meta = file_metadata(spec, solver, "maps", &layout);
     let designs_meta = file_metadata(spec, solver, "designs", &layout);
     let launches_meta = file_metadata(spec, solver, "launches", &layout);
-    let vehicle = Vehicle::default();
+    let vehicle = spec.vehicle.clone();
     let mut sum = RunSummary::default();
     let mut progress = Progress {
         chunks_done: 0,

@@ -26,6 +26,7 @@ pub mod profile;
 pub mod road;
 pub mod series;
 
+use crate::fields::{self, fmt_num, real, shared, Bounds, Config, ConfigError, Field, Origin};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -45,25 +46,9 @@ pub enum VehicleError {
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}: {source}")]
-    Parse {
-        file: PathBuf,
-        #[source]
-        source: toml::de::Error,
-    },
-    #[error("{file}: field `{field}` = {value}: allowed range {range}")]
-    OutOfRange {
-        file: String,
-        field: String,
-        value: String,
-        range: String,
-    },
-    #[error("{file}: field `{field}`: {reason}")]
-    BadTable {
-        file: String,
-        field: String,
-        reason: String,
-    },
+    /// A vehicle file that cannot be read or accepted (the shared loader's error).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
     #[error(
         "motor at {placement}: its maximum speed {motor_max_rpm} rpm is below the slowest its \
          shaft ever turns ({shaft_min_rpm:.1} rpm, engine idle): the motor could never run"
@@ -112,105 +97,190 @@ impl Default for Vehicle {
     }
 }
 
-type Range = (&'static str, f64, f64, &'static str);
-
-/// Admissible closed ranges of every scalar vehicle field, by TOML path.
-pub const RANGES: &[Range] = &[
-    ("body.frontal_area", 0.1, 20.0, "m²"),
-    ("body.drag_coefficient", 0.0, 2.0, "-"),
-    ("body.mass", 50.0, 60000.0, "kg"),
-    ("body.tire_radius", 0.1, 1.5, "m"),
-    ("body.wheel_inertia", 0.0, 100.0, "kg·m²"),
-    ("road.air_density", 0.0, 3.0, "kg/m³"),
-    ("road.gravity", 0.0, 30.0, "m/s²"),
-    ("road.rolling_fr0", 0.0, 0.5, "-"),
-    ("road.rolling_fr1", 0.0, 1e-3, "s²/m²"),
-    ("road.wind_speed", -50.0, 50.0, "m/s"),
-    ("road.grade_deg", -30.0, 30.0, "deg"),
-    ("driveline.differential_ratio", 0.01, 10.0, "-"),
-    ("driveline.differential_efficiency", 0.5, 1.0, "-"),
-    ("driveline.driveshaft_inertia", 0.0, 10.0, "kg·m²"),
-    ("driveline.driveshaft_efficiency", 0.5, 1.0, "-"),
-    ("driveline.clutch_dissipation", 0.0, 10.0, "N·m·s/rad"),
-    ("driveline.output_reduction_ratio", 0.01, 100.0, "-"),
-    ("driveline.output_reduction_efficiency", 0.5, 1.0, "-"),
-    ("driveline.input_reduction_ratio", 0.01, 100.0, "-"),
-    ("driveline.input_reduction_efficiency", 0.5, 1.0, "-"),
-    ("motor.max_power", 0.0, 1e6, "W"),
-    ("motor.max_speed_rpm", 1.0, 50000.0, "rpm"),
-    ("motor.speed_ratio", 1.0, 20.0, "-"),
-    ("engine.inertia", 0.0, 10.0, "kg·m²"),
-    ("engine.idle_speed_rpm", 100.0, 5000.0, "rpm"),
-    ("engine.max_speed_rpm", 500.0, 20000.0, "rpm"),
-    ("engine.speed_rate_limit_rpm_per_s", 1.0, 1e6, "rpm/s"),
+/// The registry of every scalar vehicle field, by TOML path: unit, admissible range and why
+/// (see [`crate::fields`]). The motor's entries are shared with sweep axes
+/// ([`motor::POWER`], [`motor::MAX_SPEED_RPM`], [`motor::LAMBDA`]).
+pub const RANGES: &[Field<Vehicle>] = &[
+    real!(
+        body.frontal_area,
+        "m²",
+        Bounds::closed(0.1, 20.0),
+        "from a recumbent bike (~0.3 m²) to a bus or truck front (~10 m²); Table 2: 2.3 m²"
+    ),
+    real!(
+        body.drag_coefficient,
+        "-",
+        Bounds::closed(0.0, 2.0),
+        "C_D of cars 0.2-0.4, trucks ~0.8; 2 is a flat plate; 0 switches drag off"
+    ),
+    real!(
+        body.mass,
+        "kg",
+        Bounds::closed(50.0, 60000.0),
+        "from a light quadricycle to a 60 t truck; Table 2: 1130 kg"
+    ),
+    real!(
+        body.tire_radius,
+        "m",
+        Bounds::closed(0.1, 1.5),
+        "from scooter wheels to earth-mover tyres; Table 2: 0.29 m"
+    ),
+    real!(
+        body.wheel_inertia,
+        "kg·m²",
+        Bounds::closed(0.0, 100.0),
+        "per wheel; car wheels ~0.4-1 kg·m², 100 is a mining-truck wheel"
+    ),
+    real!(
+        road.air_density,
+        "kg/m³",
+        Bounds::closed(0.0, 3.0),
+        "0 (no drag) to over twice sea-level air (1.2258 kg/m³)"
+    ),
+    real!(
+        road.gravity,
+        "m/s²",
+        Bounds::closed(0.0, 30.0),
+        "0 to about three times Earth's 9.81 m/s²"
+    ),
+    real!(
+        road.rolling_fr0,
+        "-",
+        Bounds::closed(0.0, 0.5),
+        "Eq. 24 rolling coefficient: 0.01-0.015 on asphalt, ~0.3 in sand"
+    ),
+    real!(
+        road.rolling_fr1,
+        "s²/m²",
+        Bounds::closed(0.0, 1e-3),
+        "Eq. 24 speed-squared term, 7e-6 s²/m² for the paper's tyres"
+    ),
+    real!(
+        road.wind_speed,
+        "m/s",
+        Bounds::closed(-50.0, 50.0),
+        "headwind positive; 50 m/s is a hurricane"
+    ),
+    real!(
+        road.grade_deg,
+        "deg",
+        Bounds::closed(-30.0, 30.0),
+        "uphill positive; 30° (58 %) is past the steepest public roads"
+    ),
+    real!(
+        driveline.differential_ratio,
+        "-",
+        Bounds::closed(0.01, 10.0),
+        "RT_d = ω_8/ω_7: Table 2's 0.2053, two decades either side"
+    ),
+    real!(
+        driveline.differential_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "a gear stage loses 1-5 %; below 50 % it is a brake"
+    ),
+    real!(
+        driveline.driveshaft_inertia,
+        "kg·m²",
+        Bounds::closed(0.0, 10.0),
+        "Table 2: 0.05 kg·m²; 10 is a truck's shaft and flywheel"
+    ),
+    real!(
+        driveline.driveshaft_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "a shaft loses ~1 %; below 50 % it is a brake"
+    ),
+    real!(
+        driveline.clutch_dissipation,
+        "N·m·s/rad",
+        Bounds::closed(0.0, 10.0),
+        "Eq. 36's C_embE, 0.02 in the paper"
+    ),
+    real!(
+        driveline.output_reduction_ratio,
+        "-",
+        Bounds::closed(0.01, 100.0),
+        "RT_S = ω_5/ω_4: Table 2's 0.72434, wide for studies"
+    ),
+    real!(
+        driveline.output_reduction_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "a gear stage loses 1-5 %; below 50 % it is a brake"
+    ),
+    real!(
+        driveline.input_reduction_ratio,
+        "-",
+        Bounds::closed(0.01, 100.0),
+        "RT_E = ω_3/ω_2: Table 2's 0.74697, wide for studies"
+    ),
+    real!(
+        driveline.input_reduction_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "a gear stage loses 1-5 %; below 50 % it is a brake"
+    ),
+    shared!(motor::POWER, motor.power),
+    shared!(motor::MAX_SPEED_RPM, motor.max_speed_rpm),
+    shared!(motor::LAMBDA, motor.lambda),
+    real!(
+        engine.inertia,
+        "kg·m²",
+        Bounds::closed(0.0, 10.0),
+        "crank and flywheel; Table 2: 0.085 kg·m²"
+    ),
+    real!(
+        engine.idle_speed_rpm,
+        "rpm",
+        Bounds::closed(100.0, 5000.0),
+        "large diesels idle at ~100-600 rpm, racing engines near 5000"
+    ),
+    real!(
+        engine.max_speed_rpm,
+        "rpm",
+        Bounds::closed(500.0, 20000.0),
+        "above idle (cross-field rule); 20,000 rpm is a Formula 1 engine"
+    ),
+    real!(
+        engine.speed_rate_limit_rpm_per_s,
+        "rpm/s",
+        Bounds::closed(1.0, 1e6),
+        "ratio control's largest change of the engine-speed target"
+    ),
 ];
 
-impl Vehicle {
-    /// Value of a scalar field by TOML path.
-    pub fn field(&self, path: &str) -> Option<f64> {
-        let (b, r, d, m, e) = (&self.body, &self.road, &self.driveline, &self.motor, &self.engine);
-        Some(match path {
-            "body.frontal_area" => b.frontal_area,
-            "body.drag_coefficient" => b.drag_coefficient,
-            "body.mass" => b.mass,
-            "body.tire_radius" => b.tire_radius,
-            "body.wheel_inertia" => b.wheel_inertia,
-            "road.air_density" => r.air_density,
-            "road.gravity" => r.gravity,
-            "road.rolling_fr0" => r.rolling_fr0,
-            "road.rolling_fr1" => r.rolling_fr1,
-            "road.wind_speed" => r.wind_speed,
-            "road.grade_deg" => r.grade_deg,
-            "driveline.differential_ratio" => d.differential_ratio,
-            "driveline.differential_efficiency" => d.differential_efficiency,
-            "driveline.driveshaft_inertia" => d.driveshaft_inertia,
-            "driveline.driveshaft_efficiency" => d.driveshaft_efficiency,
-            "driveline.clutch_dissipation" => d.clutch_dissipation,
-            "driveline.output_reduction_ratio" => d.output_reduction_ratio,
-            "driveline.output_reduction_efficiency" => d.output_reduction_efficiency,
-            "driveline.input_reduction_ratio" => d.input_reduction_ratio,
-            "driveline.input_reduction_efficiency" => d.input_reduction_efficiency,
-            "motor.max_power" => m.max_power,
-            "motor.max_speed_rpm" => m.max_speed_rpm,
-            "motor.speed_ratio" => m.speed_ratio,
-            "engine.inertia" => e.inertia,
-            "engine.idle_speed_rpm" => e.idle_speed_rpm,
-            "engine.max_speed_rpm" => e.max_speed_rpm,
-            "engine.speed_rate_limit_rpm_per_s" => e.speed_rate_limit_rpm_per_s,
-            _ => return None,
-        })
+impl Config for Vehicle {
+    fn fields() -> &'static [Field<Vehicle>] {
+        RANGES
     }
 
-    /// Check every field; `origin` names the file.
-    pub fn validate(&self, origin: &str) -> Result<(), VehicleError> {
-        for &(field, lo, hi, unit) in RANGES {
-            let v = self.field(field).unwrap_or(f64::NAN);
-            if !(v.is_finite() && v >= lo && v <= hi) {
-                return Err(VehicleError::OutOfRange {
-                    file: origin.into(),
-                    field: field.into(),
-                    value: format!("{v}"),
-                    range: format!("[{lo}, {hi}] {unit}"),
-                });
-            }
-        }
+    /// The motor's names before one vocabulary served vehicle and sweep files.
+    fn renamed() -> &'static [(&'static str, &'static str)] {
+        &[
+            ("motor.max_power", "motor.power"),
+            ("motor.speed_ratio", "motor.lambda"),
+        ]
+    }
+
+    /// Idle below the maximum speed, and the engine's tables (axes increasing, lengths
+    /// matching, values in range).
+    fn check(&self, at: &Origin) -> Result<(), ConfigError> {
         let e = &self.engine;
         if e.max_speed_rpm <= e.idle_speed_rpm {
-            return Err(VehicleError::OutOfRange {
-                file: origin.into(),
-                field: "engine.max_speed_rpm".into(),
-                value: format!("{}", e.max_speed_rpm),
-                range: format!("(engine.idle_speed_rpm = {}, 20000] rpm", e.idle_speed_rpm),
-            });
+            return Err(at.out_of(
+                "engine.max_speed_rpm",
+                e.max_speed_rpm,
+                format!(
+                    "(engine.idle_speed_rpm = {}, 20000] rpm",
+                    fmt_num(e.idle_speed_rpm)
+                ),
+            ));
         }
-        let bad = |field: &str, reason: String| VehicleError::BadTable {
-            file: origin.into(),
-            field: field.into(),
-            reason,
-        };
-        check_axis(&e.full_load_speed_rpm).map_err(|r| bad("engine.full_load_speed_rpm", r))?;
+        let axis = |field: &str, xs: &[f64]| check_axis(xs).map_err(|r| at.invalid(field, r));
+        axis("engine.full_load_speed_rpm", &e.full_load_speed_rpm)?;
         if e.full_load_torque.len() != e.full_load_speed_rpm.len() {
-            return Err(bad(
+            return Err(at.invalid(
                 "engine.full_load_torque",
                 format!(
                     "{} values for {} speeds",
@@ -224,24 +294,25 @@ impl Vehicle {
             .iter()
             .find(|t| !(t.is_finite() && **t > 0.0 && **t < 1e5))
         {
-            return Err(bad(
+            return Err(at.invalid(
                 "engine.full_load_torque",
-                format!("value {t}: allowed range (0, 1e5) N·m"),
+                format!("value {}: allowed range (0, 1e5) N·m", fmt_num(*t)),
             ));
         }
         if e.full_load_speed_rpm[0] > e.idle_speed_rpm {
-            return Err(bad(
+            return Err(at.invalid(
                 "engine.full_load_speed_rpm",
                 format!(
                     "starts at {} rpm, above engine.idle_speed_rpm = {} rpm: the curve must cover idle",
-                    e.full_load_speed_rpm[0], e.idle_speed_rpm
+                    fmt_num(e.full_load_speed_rpm[0]),
+                    fmt_num(e.idle_speed_rpm)
                 ),
             ));
         }
-        check_axis(&e.fuel_map_speed_rpm).map_err(|r| bad("engine.fuel_map_speed_rpm", r))?;
-        check_axis(&e.fuel_map_torque).map_err(|r| bad("engine.fuel_map_torque", r))?;
+        axis("engine.fuel_map_speed_rpm", &e.fuel_map_speed_rpm)?;
+        axis("engine.fuel_map_torque", &e.fuel_map_torque)?;
         if e.fuel_map_g_per_s.len() != e.fuel_map_speed_rpm.len() {
-            return Err(bad(
+            return Err(at.invalid(
                 "engine.fuel_map_g_per_s",
                 format!(
                     "{} rows for {} speeds",
@@ -252,7 +323,7 @@ impl Vehicle {
         }
         for (i, row) in e.fuel_map_g_per_s.iter().enumerate() {
             if row.len() != e.fuel_map_torque.len() {
-                return Err(bad(
+                return Err(at.invalid(
                     "engine.fuel_map_g_per_s",
                     format!(
                         "row {i} has {} values for {} torques",
@@ -262,32 +333,35 @@ impl Vehicle {
                 ));
             }
             if let Some(v) = row.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-                return Err(bad(
+                return Err(at.invalid(
                     "engine.fuel_map_g_per_s",
-                    format!("row {i}: value {v}: allowed range [0, inf) g/s"),
+                    format!("row {i}: value {}: allowed range [0, inf) g/s", fmt_num(*v)),
                 ));
             }
         }
         Ok(())
     }
+}
+
+impl Vehicle {
+    /// Value of a scalar field by TOML path.
+    pub fn field(&self, path: &str) -> Option<f64> {
+        fields::find(RANGES, path).map(|f| (f.get)(self))
+    }
+
+    /// Check every field; `origin` names the file.
+    pub fn validate(&self, origin: &str) -> Result<(), VehicleError> {
+        Ok(fields::validate(self, &Origin::named(origin))?)
+    }
 
     /// Parse and validate from TOML text.
     pub fn from_toml_str(text: &str, origin: &Path) -> Result<Vehicle, VehicleError> {
-        let v: Vehicle = toml::from_str(text).map_err(|e| VehicleError::Parse {
-            file: origin.to_path_buf(),
-            source: e,
-        })?;
-        v.validate(&origin.display().to_string())?;
-        Ok(v)
+        Ok(fields::parse(text, &origin.display().to_string())?)
     }
 
     /// Load and validate a vehicle file.
     pub fn load(path: &Path) -> Result<Vehicle, VehicleError> {
-        let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
-        Self::from_toml_str(&text, path)
+        Ok(fields::load(path)?)
     }
 }
 

@@ -1,19 +1,52 @@
 //! The induction motor of the paper's sections 3-4 and where it sits in the chain.
 
+use crate::fields::{Bounds, FieldInfo};
 use serde::{Deserialize, Serialize};
 
+pub use crate::units::{rad_s_to_rpm, rpm_to_rad_s};
+
 /// Induction motor: constant torque P/ω_base up to ω_base = ω_max/λ, constant power P up to
-/// ω_max, zero above (Fig. 4; Ehsani et al. 2005).
+/// ω_max, zero above (Fig. 4; Ehsani et al. 2005). The TOML names (`[motor] power`,
+/// `max_speed_rpm`, `lambda`) are the same in vehicle files and sweep files, and the
+/// designs table's columns `motor_power`, `motor_max_speed`, `motor_lambda` follow them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Motor {
-    /// Maximum power P [W].
-    pub max_power: f64,
+    /// Maximum (rated) power P [W].
+    pub power: f64,
     /// Maximum speed [rpm].
     pub max_speed_rpm: f64,
-    /// Speed ratio λ = ω_max / ω_base [-].
-    pub speed_ratio: f64,
+    /// Field-weakening ratio λ = ω_max / ω_base [-].
+    pub lambda: f64,
 }
+
+/// `motor.power`: shared by vehicle files (`crate::vehicle::RANGES`) and sweep axes.
+pub const POWER: FieldInfo = FieldInfo {
+    field: "motor.power",
+    unit: "W",
+    bounds: Bounds::closed(0.0, 1e6),
+    integer: false,
+    why: "from no motor to 1 MW, past any road vehicle's traction motor; the paper's: 14.4 kW",
+};
+
+/// `motor.max_speed_rpm` (one cap for vehicle and sweep files; sweeps used to stop at 30,000).
+pub const MAX_SPEED_RPM: FieldInfo = FieldInfo {
+    field: "motor.max_speed_rpm",
+    unit: "rpm",
+    bounds: Bounds::closed(1.0, 50_000.0),
+    integer: false,
+    why: "traction motors reach 20,000-30,000 rpm; at 50,000 rpm a 0.1 m rotor's rim runs at 260 m/s, \
+          near the burst speed of laminated steel; the paper's: 900 rpm",
+};
+
+/// `motor.lambda`.
+pub const LAMBDA: FieldInfo = FieldInfo {
+    field: "motor.lambda",
+    unit: "-",
+    bounds: Bounds::closed(1.0, 20.0),
+    integer: false,
+    why: "ω_max/ω_base: 1 is no field weakening; induction motors reach 4-6, 20 is past any design; the paper's: 4",
+};
 
 impl Motor {
     /// ω_max [rad/s].
@@ -23,7 +56,7 @@ impl Motor {
 
     /// ω_base = ω_max / λ [rad/s].
     pub fn base_speed(&self) -> f64 {
-        self.max_speed() / self.speed_ratio
+        self.max_speed() / self.lambda
     }
 
     /// Largest torque [N·m] the motor gives at shaft speed `omega` [rad/s] (≥ 0).
@@ -31,23 +64,13 @@ impl Motor {
         let w = omega.abs();
         let wb = self.base_speed();
         if w <= wb {
-            self.max_power / wb
+            self.power / wb
         } else if w <= self.max_speed() {
-            self.max_power / w
+            self.power / w
         } else {
             0.0
         }
     }
-}
-
-/// rpm → rad/s.
-pub fn rpm_to_rad_s(rpm: f64) -> f64 {
-    rpm * std::f64::consts::PI / 30.0
-}
-
-/// rad/s → rpm.
-pub fn rad_s_to_rpm(w: f64) -> f64 {
-    w * 30.0 / std::f64::consts::PI
 }
 
 /// Which shaft of Table 1 the motor turns with (MODEL.md names).
@@ -126,9 +149,9 @@ mod tests {
     #[test]
     fn torque_curve_of_the_paper_motor() {
         let m = Motor {
-            max_power: 14400.0,
+            power: 14400.0,
             max_speed_rpm: 900.0,
-            speed_ratio: 4.0,
+            lambda: 4.0,
         };
         let wb = rpm_to_rad_s(225.0);
         assert!((m.available_torque(0.0) - 14400.0 / wb).abs() < 1e-9);
