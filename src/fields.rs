@@ -259,9 +259,28 @@ impl fmt::Display for Location {
     }
 }
 
-/// A configuration file that cannot be read, parsed or accepted.
+/// A configuration file that cannot be read, parsed or accepted (boxed: errors stay one
+/// pointer wide in every `Result` that carries them).
 #[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
+#[error(transparent)]
+pub struct ConfigError(Box<ConfigErrorKind>);
+
+impl ConfigError {
+    /// What went wrong, and where.
+    pub fn kind(&self) -> &ConfigErrorKind {
+        &self.0
+    }
+}
+
+impl From<ConfigErrorKind> for ConfigError {
+    fn from(k: ConfigErrorKind) -> Self {
+        ConfigError(Box::new(k))
+    }
+}
+
+/// The kinds of [`ConfigError`].
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigErrorKind {
     #[error("{file}: cannot read: {source}")]
     Io {
         file: PathBuf,
@@ -291,20 +310,21 @@ pub enum ConfigError {
 
 /// Read a text file; invalid UTF-8 is an error at its line, column and byte offset.
 pub fn read_text(path: &Path) -> Result<String, ConfigError> {
-    let bytes = std::fs::read(path).map_err(|e| ConfigError::Io {
+    let bytes = std::fs::read(path).map_err(|e| ConfigErrorKind::Io {
         file: path.to_path_buf(),
         source: e,
     })?;
     String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();
         let valid = std::str::from_utf8(&e.as_bytes()[..offset]).unwrap_or_default();
-        ConfigError::Utf8 {
+        ConfigErrorKind::Utf8 {
             at: Location {
                 file: path.display().to_string(),
                 line_col: Some(line_col(valid, offset)),
             },
             offset,
         }
+        .into()
     })
 }
 
@@ -363,21 +383,23 @@ impl<'a, 'i> Origin<'a, 'i> {
 
     /// `field`'s value `v` is outside `range` (a range that depends on other fields).
     pub fn out_of(&self, field: &str, v: f64, range: String) -> ConfigError {
-        ConfigError::OutOfRange {
+        ConfigErrorKind::OutOfRange {
             at: self.at(field),
             field: field.to_string(),
             value: fmt_num(v),
             range,
         }
+        .into()
     }
 
     /// `field` breaks a rule.
     pub fn invalid(&self, field: &str, reason: impl Into<String>) -> ConfigError {
-        ConfigError::Invalid {
+        ConfigErrorKind::Invalid {
             at: self.at(field),
             field: field.to_string(),
             reason: reason.into(),
         }
+        .into()
     }
 }
 
@@ -409,13 +431,14 @@ pub fn validate<T: Config>(value: &T, at: &Origin) -> Result<(), ConfigError> {
 }
 
 fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ConfigError {
-    ConfigError::Toml {
+    ConfigErrorKind::Toml {
         at: Location {
             file: file.to_string(),
             line_col: e.span().map(|s| line_col(text, s.start)),
         },
         message: clip_words(e.message().trim_end()),
     }
+    .into()
 }
 
 /// The span of `path` in a parsed document, if the file has it.
@@ -438,14 +461,15 @@ pub fn parse<T: Config>(text: &str, file: &str) -> Result<T, ConfigError> {
     for (old, new) in T::renamed() {
         if let Some(v) = span_of(doc.get_ref(), old) {
             let (line, column) = line_col(text, v.span().start);
-            return Err(ConfigError::Invalid {
+            return Err(ConfigErrorKind::Invalid {
                 at: Location {
                     file: file.to_string(),
                     line_col: Some((line, column)),
                 },
                 field: old.to_string(),
                 reason: format!("renamed: write `{new}` (one name in vehicle and sweep files)"),
-            });
+            }
+            .into());
         }
     }
     let value: T = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;

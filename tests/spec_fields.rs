@@ -4,7 +4,7 @@
 
 use std::path::Path;
 use tcvt::design::{self, Design};
-use tcvt::fields::ConfigError;
+use tcvt::fields::ConfigErrorKind;
 use tcvt::sweep::spec::POWERTRAIN;
 use tcvt::sweep::SweepSpec;
 use tcvt::vehicle::{self, Vehicle, DEFAULT_VEHICLE_TOML};
@@ -93,7 +93,7 @@ fn design_file_errors_name_file_line_column_field_value_and_range() {
         .replace("disk_poisson = 0.3", "disk_poisson = 0.6");
     let line = text.lines().position(|l| l.contains("disk_poisson")).unwrap() + 1;
     let e = Design::from_toml_str(&text, Path::new("bad.toml")).unwrap_err();
-    assert!(matches!(e, ConfigError::OutOfRange { .. }), "{e}");
+    assert!(matches!(e.kind(), ConfigErrorKind::OutOfRange { .. }), "{e}");
     assert_has(
         &e.to_string(),
         &[
