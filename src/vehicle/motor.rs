@@ -73,7 +73,7 @@ impl Motor {
     }
 }
 
-/// Which shaft of Table 1 the motor turns with (MODEL.md names).
+/// Which shaft of Table 1 the motor turns with (names as in docs/model.md, "Motor").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Placement {
