@@ -137,38 +137,39 @@ pub fn find<T>(fields: &'static [Field<T>], path: &str) -> Option<&'static Field
     fields.iter().find(|f| f.field == path)
 }
 
+/// A [`Field`] from its parts (the common body of [`real!`] and [`whole!`]).
+macro_rules! field {
+    ($path:expr, $unit:literal, $bounds:expr, $why:literal, $integer:expr, $get:expr, $set:expr) => {
+        $crate::fields::Field {
+            info: $crate::fields::FieldInfo {
+                field: $path,
+                unit: $unit,
+                bounds: $bounds,
+                integer: $integer,
+                why: $why,
+            },
+            get: $get,
+            set: $set,
+        }
+    };
+}
+
 /// A real field: `real!(geometry.cavity_radius, "m", Bounds::closed(0.005, 0.5), "why")`;
 /// the path is the accessor (`x.geometry.cavity_radius`).
 macro_rules! real {
     ($($p:ident).+, $unit:literal, $bounds:expr, $why:literal $(,)?) => {
-        $crate::fields::Field {
-            info: $crate::fields::FieldInfo {
-                field: stringify!($($p).+),
-                unit: $unit,
-                bounds: $bounds,
-                integer: false,
-                why: $why,
-            },
-            get: |x| x.$($p).+,
-            set: |x, v| x.$($p).+ = v,
-        }
+        $crate::fields::field!(stringify!($($p).+), $unit, $bounds, $why, false, |x| x.$($p).+, |x, v| {
+            x.$($p).+ = v
+        })
     };
 }
 
 /// A whole-number (u32) field: `whole!(cavities, "-", Bounds::closed(1.0, 4.0), "why")`.
 macro_rules! whole {
     ($($p:ident).+, $unit:literal, $bounds:expr, $why:literal $(,)?) => {
-        $crate::fields::Field {
-            info: $crate::fields::FieldInfo {
-                field: stringify!($($p).+),
-                unit: $unit,
-                bounds: $bounds,
-                integer: true,
-                why: $why,
-            },
-            get: |x| x.$($p).+ as f64,
-            set: |x, v| x.$($p).+ = v.round().max(0.0) as u32,
-        }
+        $crate::fields::field!(stringify!($($p).+), $unit, $bounds, $why, true, |x| x.$($p).+ as f64, |x, v| {
+            x.$($p).+ = v.round().max(0.0) as u32
+        })
     };
 }
 
@@ -184,7 +185,7 @@ macro_rules! shared {
     };
 }
 
-pub(crate) use {real, shared, whole};
+pub(crate) use {field, real, shared, whole};
 
 /// A number as messages print it: plain up to 1e6 (and down to 1e-4), else in e-notation
 /// (1e308 as `1e308`, not 309 digits).
