@@ -82,16 +82,16 @@ pub struct RunOptions {
 /// between calls).
 pub const CPU_SLICE_JOBS_PER_THREAD: usize = 128;
 
-/// The launch `launch` (a name of [`LAUNCHES`]) of design `g`: the default vehicle
-/// (`data/vehicle.toml`) with the design's motor power, maximum speed and λ, its cavity
+/// The launch `launch` (a name of [`LAUNCHES`]) of design `g`: the sweep's vehicle
+/// (`spec.vehicle`) with the design's motor power, maximum speed and λ, its cavity
 /// design, placement, the named profile and the sweep's time step. None for an unknown name.
 pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &str) -> Option<LaunchCase> {
     let pt = &g.powertrain;
     let mut vehicle = vehicle.clone();
     vehicle.motor = Motor {
-        max_power: pt.motor_power,
+        power: pt.motor_power,
         max_speed_rpm: rad_s_to_rpm(pt.motor_max_speed),
-        speed_ratio: pt.motor_lambda,
+        lambda: pt.motor_lambda,
     };
     Some(LaunchCase {
         vehicle,
@@ -182,8 +182,14 @@ pub fn file_metadata(
                 "none requested".into()
             } else {
                 format!(
-                    "{:?}, dt {} s, default vehicle (data/vehicle.toml) with each design's motor",
-                    spec.launches, spec.launch_dt
+                    "{:?}, dt {} s, {} with each design's motor",
+                    spec.launches,
+                    spec.launch_dt,
+                    if spec.inputs.iter().any(|f| f.key == "vehicle.file") {
+                        "the vehicle of [vehicle] file (sweep_text)"
+                    } else {
+                        "default vehicle (data/vehicle.toml)"
+                    }
                 )
             },
         ),
@@ -353,7 +359,7 @@ pub fn run(
     let shard = opts.shard;
     std::fs::create_dir_all(out).map_err(io(out))?;
     let _lock = FolderLock::acquire(out, shard, &mut |m| report.note(&m))?;
-    let vehicle = Vehicle::default();
+    let vehicle = spec.vehicle.clone();
     let lf = check_layout(spec, opts, Inputs::new(spec, &vehicle, solver.backend_name()))?;
     let layout = lf.layout();
     let mut sum = RunSummary {
