@@ -1,6 +1,7 @@
 // Kernel: the full steady-state solve of one cavity per invocation, in passes
 // (mirror of physics::cavity::solve): `init_main` once, `step_main` until no job is
-// running (the host reads `running_count` back), then `main` writes the result rows.
+// running (the host reads `running_count` back), then `main` writes the result rows,
+// checked against the model's validity limits (shared/validity.wgsl).
 
 @group(0) @binding(2) var<storage, read> inputs: array<JobGpu>;
 @group(0) @binding(4) var<storage, read_write> outputs: array<CavityOut>;
@@ -41,5 +42,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= params.count) {
         return;
     }
-    outputs[i] = cavity_finish(designs[inputs[i].design], state[i]);
+    let d = designs[inputs[i].design];
+    let st = state[i];
+    var res = cavity_finish(d, st);
+    validity_apply(d, &res, st);
+    outputs[i] = res;
 }

@@ -79,6 +79,32 @@ pub struct Material {
     pub roller_youngs_modulus: f64,
     /// Poisson ratio of the rollers [-].
     pub roller_poisson: f64,
+    /// Largest admissible Hertz pressure p0 [Pa]: above it a point is `hertz_pressure`
+    /// (docs/validity.md; default 4.0 GPa, the ISO 76 static capacity of roller contacts).
+    #[serde(default = "Material::default_max_hertz_pressure")]
+    pub max_hertz_pressure: f64,
+    /// Hertz pressure p0 above which a point carries the `hertz_pressure` warning [Pa]
+    /// (default 2.7 GPa, the full-load design pressure of a production half-toroidal CVT).
+    #[serde(default = "Material::default_fatigue_hertz_pressure")]
+    pub fatigue_hertz_pressure: f64,
+    /// RMS roughness Rq of the disks' traction surfaces [m] (default 0.05 µm, superfinished).
+    #[serde(default = "Material::default_roughness")]
+    pub disk_roughness: f64,
+    /// RMS roughness Rq of the rollers' traction surfaces [m] (default 0.05 µm).
+    #[serde(default = "Material::default_roughness")]
+    pub roller_roughness: f64,
+}
+
+impl Material {
+    fn default_max_hertz_pressure() -> f64 {
+        4.0e9
+    }
+    fn default_fatigue_hertz_pressure() -> f64 {
+        2.7e9
+    }
+    fn default_roughness() -> f64 {
+        0.05e-6
+    }
 }
 
 /// Traction fluid (Eqs. 18-20, Table 3).
@@ -97,6 +123,10 @@ pub struct Lubricant {
     pub tau_l0: f64,
     /// Limiting shear stress pressure coefficient ζ = ∂τ_L/∂p [-].
     pub zeta: f64,
+    /// Thinnest film the continuum EHD model (Eqs. 17-20) is trusted for [m]: below it a
+    /// point is `film_thickness` (docs/validity.md; default 10 nm).
+    #[serde(default = "Lubricant::default_min_film_thickness")]
+    pub min_film_thickness: f64,
 }
 
 /// Loading cam (Eq. 22) with optional constant preload (the conical disc spring).
@@ -152,6 +182,10 @@ impl Default for Design {
                 disk_poisson: 0.3,
                 roller_youngs_modulus: 210e9,
                 roller_poisson: 0.3,
+                max_hertz_pressure: Material::default_max_hertz_pressure(),
+                fatigue_hertz_pressure: Material::default_fatigue_hertz_pressure(),
+                disk_roughness: Material::default_roughness(),
+                roller_roughness: Material::default_roughness(),
             },
             lubricant: Lubricant::table3(),
             cam: Cam {
@@ -178,7 +212,12 @@ impl Lubricant {
             z1: 0.85,
             tau_l0: 0.02e9,
             zeta: 0.085,
+            min_film_thickness: Self::default_min_film_thickness(),
         }
+    }
+
+    fn default_min_film_thickness() -> f64 {
+        10e-9
     }
 
     /// Named fluid presets, for sweeps and the CLI. `table3` is the paper's; the others are
@@ -332,6 +371,14 @@ pub const RANGES: &[FieldRange] = &[
     FieldRange::closed("bearing.exponent", "-", 0.5, 2.0),
     FieldRange::closed("rollers_per_cavity", "-", 1.0, 4.0),
     FieldRange::closed("cavities", "-", 1.0, 4.0),
+    // Validity limits (docs/validity.md): pressures from polymer-like to ceramic contacts,
+    // roughness from ideally smooth (0: λ not checked) to a rough-turned 5 µm Rq, minimum
+    // film from none (0: not checked) to 1 µm.
+    FieldRange::closed("material.max_hertz_pressure", "Pa", 0.1e9, 10e9),
+    FieldRange::closed("material.fatigue_hertz_pressure", "Pa", 0.1e9, 10e9),
+    FieldRange::closed("material.disk_roughness", "m", 0.0, 5e-6),
+    FieldRange::closed("material.roller_roughness", "m", 0.0, 5e-6),
+    FieldRange::closed("lubricant.min_film_thickness", "m", 0.0, 1e-6),
 ];
 
 /// The range of one field by its TOML path.
@@ -377,6 +424,11 @@ impl Design {
             "bearing.exponent" => self.bearing.exponent,
             "rollers_per_cavity" => self.rollers_per_cavity as f64,
             "cavities" => self.cavities as f64,
+            "material.max_hertz_pressure" => m.max_hertz_pressure,
+            "material.fatigue_hertz_pressure" => m.fatigue_hertz_pressure,
+            "material.disk_roughness" => m.disk_roughness,
+            "material.roller_roughness" => m.roller_roughness,
+            "lubricant.min_film_thickness" => l.min_film_thickness,
             _ => return None,
         })
     }
@@ -409,6 +461,11 @@ impl Design {
             "bearing.exponent" => self.bearing.exponent = v,
             "rollers_per_cavity" => self.rollers_per_cavity = v.round().max(0.0) as u32,
             "cavities" => self.cavities = v.round().max(0.0) as u32,
+            "material.max_hertz_pressure" => m.max_hertz_pressure = v,
+            "material.fatigue_hertz_pressure" => m.fatigue_hertz_pressure = v,
+            "material.disk_roughness" => m.disk_roughness = v,
+            "material.roller_roughness" => m.roller_roughness = v,
+            "lubricant.min_film_thickness" => l.min_film_thickness = v,
             _ => return false,
         }
         true

@@ -40,7 +40,7 @@ struct CavityOut {
     loss_side_slip: f32,
     loss_spin: f32,
     loss_bearing: f32,
-    _pad0: f32,
+    warnings: u32,
     _pad1: f32,
     input: ContactOut,
     output: ContactOut,

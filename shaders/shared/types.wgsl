@@ -10,6 +10,11 @@ const STATUS_INFEASIBLE_GEOMETRY: u32 = 1u;
 const STATUS_GROSS_SLIP: u32 = 2u;
 const STATUS_NO_LOAD: u32 = 3u;
 const STATUS_NOT_CONVERGED: u32 = 4u;
+// Hard validity limits (physics::validity, shared/validity.wgsl).
+const STATUS_HERTZ_GEOMETRY: u32 = 5u;
+const STATUS_HERTZ_PRESSURE: u32 = 6u;
+const STATUS_FILM_THICKNESS: u32 = 7u;
+const STATUS_REVERSE_SLIP: u32 = 8u;
 
 // One design, flattened to f32. Derived constants (h, r_R, E', logs of the Roelands
 // viscosities) are computed once on the CPU in f64 (src/gpu/layout.rs, DesignGpu::from_design).
@@ -36,6 +41,10 @@ struct DesignGpu {
     bearing_exponent: f32,
     rollers_per_cavity: f32,
     cos_gamma: f32,
+    max_hertz_pressure: f32,
+    fatigue_hertz_pressure: f32,
+    composite_roughness: f32,
+    min_film_thickness: f32,
     _pad0: f32,
     _pad1: f32,
 }

@@ -4,6 +4,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
 use tcvt::design::{Design, RollerRollingRadius};
+use tcvt::physics::validity::warning;
 use tcvt::physics::{solve, OperatingPoint, SolverConfig};
 
 #[derive(Debug, Args)]
@@ -29,7 +30,8 @@ pub struct PointArgs {
     /// Eq. 6 roller rolling-direction radius: `exact` (R, Meusnier) or `paper` (r_R).
     #[arg(long)]
     pub roller_rolling_radius: Option<RollerRollingRadius>,
-    /// Print one JSON object (SI units) instead of the human summary.
+    /// Print one JSON object (SI units) instead of the human summary; `warnings` is the list
+    /// of soft validity warnings (docs/validity.md).
     #[arg(long)]
     pub json: bool,
 }
@@ -98,6 +100,15 @@ pub fn run(args: PointArgs) -> Result<()> {
         return Ok(());
     }
     println!("status            {}", r.status);
+    let warnings = warning::names(r.warnings);
+    println!(
+        "warnings          {}",
+        if warnings.is_empty() {
+            "none".to_string()
+        } else {
+            warnings.join(", ")
+        }
+    );
     println!("ratio             {:.6}  (ideal {:.6})", r.ratio, r.ratio_ideal);
     println!("efficiency        {:.6}", r.efficiency);
     println!("cr                {:.6e}", r.cr);

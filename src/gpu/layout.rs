@@ -5,6 +5,7 @@
 use crate::design::{Design, RollerRollingRadius};
 use crate::physics::contact::equivalent_modulus;
 use crate::physics::lubricant::pressure_viscosity_coefficient;
+use crate::physics::validity::composite_roughness;
 use crate::physics::{CavityResult, ContactResult, Losses, OperatingPoint, Status};
 
 /// Field names and byte offsets of a mirrored struct, for the layout test.
@@ -59,6 +60,12 @@ gpu_struct!(
         bearing_exponent: f32,
         rollers_per_cavity: f32,
         cos_gamma: f32,
+        /// Validity limits (physics::validity): p0 hard limit and warning threshold [Pa],
+        /// composite roughness σ [m], minimum film [m].
+        max_hertz_pressure: f32,
+        fatigue_hertz_pressure: f32,
+        composite_roughness: f32,
+        min_film_thickness: f32,
         _pad0: f32,
         _pad1: f32,
     }
@@ -206,7 +213,8 @@ gpu_struct!(CavityOut {
     loss_side_slip: f32,
     loss_spin: f32,
     loss_bearing: f32,
-    _pad0: f32,
+    /// Soft validity warnings (physics::validity::warning bits).
+    warnings: u32,
     _pad1: f32,
     input: ContactOut,
     output: ContactOut,
@@ -253,6 +261,10 @@ impl DesignGpu {
             bearing_exponent: d.bearing.exponent as f32,
             rollers_per_cavity: d.rollers_per_cavity as f32,
             cos_gamma: gamma.cos() as f32,
+            max_hertz_pressure: m.max_hertz_pressure as f32,
+            fatigue_hertz_pressure: m.fatigue_hertz_pressure as f32,
+            composite_roughness: composite_roughness(d) as f32,
+            min_film_thickness: l.min_film_thickness as f32,
             _pad0: 0.0,
             _pad1: 0.0,
         }
@@ -321,6 +333,7 @@ impl CavityOut {
             input: self.input.widen(),
             output: self.output.widen(),
             evaluations: self.evaluations,
+            warnings: self.warnings,
         }
     }
 }

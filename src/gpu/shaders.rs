@@ -33,6 +33,10 @@ pub const SHARED: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/cavity.wgsl"),
     ),
     (
+        "shared/validity.wgsl",
+        include_str!("../../shaders/shared/validity.wgsl"),
+    ),
+    (
         "shared/bindings.wgsl",
         include_str!("../../shaders/shared/bindings.wgsl"),
     ),

@@ -151,9 +151,9 @@ pub struct Disagreement {
 pub struct Report {
     pub points: usize,
     pub tolerances: Tolerances,
-    /// CPU status histogram (ok, infeasible_geometry, gross_slip, no_load, not_converged).
-    pub cpu_status_counts: [usize; 5],
-    pub gpu_status_counts: [usize; 5],
+    /// CPU status histogram, in `Status::ALL` order.
+    pub cpu_status_counts: [usize; Status::ALL.len()],
+    pub gpu_status_counts: [usize; Status::ALL.len()],
     pub both_ok: usize,
     pub status_agree: usize,
     pub boundary_disagreements: usize,
@@ -279,8 +279,8 @@ pub fn compare(
     cfg: &SolverConfig,
     tol: &Tolerances,
 ) -> Report {
-    let mut cpu_counts = [0usize; 5];
-    let mut gpu_counts = [0usize; 5];
+    let mut cpu_counts = [0usize; Status::ALL.len()];
+    let mut gpu_counts = [0usize; Status::ALL.len()];
     let mut disagreements = Vec::new();
     let mut accs = vec![
         Acc::new("efficiency", Some((tol.efficiency_abs, 0.0)), None),
@@ -448,13 +448,13 @@ impl Report {
     pub fn summary(&self) -> String {
         use std::fmt::Write;
         let mut s = String::new();
-        let names = ["ok", "infeasible", "gross_slip", "no_load", "not_conv"];
+        let names = Status::ALL.map(Status::as_str);
         let _ = writeln!(
             s,
             "points {}  both ok {}  status agree {}",
             self.points, self.both_ok, self.status_agree
         );
-        let hist = |c: &[usize; 5]| {
+        let hist = |c: &[usize; Status::ALL.len()]| {
             names
                 .iter()
                 .zip(c)

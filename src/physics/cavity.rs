@@ -8,7 +8,8 @@
 //!    rolling direction; a 1-D equation in s_out once s_in is known.
 //!
 //! Both are solved by a bracketed Anderson-Björck iteration, the bracket grown from a guess. Statuses, never NaN:
-//! `infeasible_geometry`, `no_load`, `gross_slip`, `not_converged`, `ok`.
+//! `infeasible_geometry`, `no_load`, `gross_slip`, `not_converged`, `ok`, and the hard
+//! validity limits of [`super::validity`] checked once at the end.
 
 use super::cam::{bearing_loss_torque, normal_loads};
 use super::contact::{equivalent_modulus, hertz, Hertz};
@@ -49,15 +50,29 @@ pub enum Status {
     NoLoad = 3,
     /// The iteration did not converge.
     NotConverged = 4,
+    /// Hard validity limits (physics::validity, docs/validity.md): the point lies outside
+    /// the model. A contact ellipse not small against its bodies (a/R_x or b/r_a > 0.3).
+    HertzGeometry = 5,
+    /// p0 above the design's `material.max_hertz_pressure`.
+    HertzPressure = 6,
+    /// A film thinner than `lubricant.min_film_thickness`.
+    FilmThickness = 7,
+    /// A ratio above the kinematic ideal one (cr < 0 at α = β = 0; in general
+    /// physics::validity::kinematic_slip < 0): the cavity overruns its own kinematics.
+    ReverseSlip = 8,
 }
 
 impl Status {
-    pub const ALL: [Status; 5] = [
+    pub const ALL: [Status; 9] = [
         Status::Ok,
         Status::InfeasibleGeometry,
         Status::GrossSlip,
         Status::NoLoad,
         Status::NotConverged,
+        Status::HertzGeometry,
+        Status::HertzPressure,
+        Status::FilmThickness,
+        Status::ReverseSlip,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -67,6 +82,10 @@ impl Status {
             Status::GrossSlip => "gross_slip",
             Status::NoLoad => "no_load",
             Status::NotConverged => "not_converged",
+            Status::HertzGeometry => "hertz_geometry",
+            Status::HertzPressure => "hertz_pressure",
+            Status::FilmThickness => "film_thickness",
+            Status::ReverseSlip => "reverse_slip",
         }
     }
 
@@ -76,6 +95,10 @@ impl Status {
             1 => Status::InfeasibleGeometry,
             2 => Status::GrossSlip,
             3 => Status::NoLoad,
+            5 => Status::HertzGeometry,
+            6 => Status::HertzPressure,
+            7 => Status::FilmThickness,
+            8 => Status::ReverseSlip,
             _ => Status::NotConverged,
         }
     }
@@ -160,6 +183,9 @@ pub struct CavityResult {
     pub output: ContactResult,
     /// Traction-integral evaluations the solve used.
     pub evaluations: u32,
+    /// Soft validity warnings (physics::validity::warning bits; a list of names in JSON).
+    #[serde(serialize_with = "super::validity::serialize_warnings")]
+    pub warnings: u32,
 }
 
 impl CavityResult {
@@ -358,7 +384,9 @@ pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> Cavity
         res.status = Status::NoLoad;
         return res;
     }
-    solve_with_geometry(design, &geo, op, cfg, res)
+    let mut res = solve_with_geometry(design, &geo, op, cfg, res);
+    super::validity::apply(design, &geo, op, &mut res);
+    res
 }
 
 fn solve_with_geometry(

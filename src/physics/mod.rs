@@ -9,6 +9,7 @@
 //! | [`traction`] | Eq. 17: forces and spin moment, pole-resolving quadrature |
 //! | [`cam`] | Eqs. 22-23: loading cam (+ preload), bearing loss |
 //! | [`cavity`] | steady state of a cavity: slips from the disk and roller balances |
+//! | [`validity`] | the model's validity limits: hard statuses and soft warnings (docs/validity.md) |
 
 pub mod cam;
 pub mod cavity;
@@ -17,5 +18,6 @@ pub mod geometry;
 pub mod kinematics;
 pub mod lubricant;
 pub mod traction;
+pub mod validity;
 
 pub use cavity::{solve, CavityResult, ContactResult, Losses, OperatingPoint, SolverConfig, Status};

@@ -270,7 +270,7 @@ impl SweepSpec {
 
 #[cfg(test)]
 /// cavity_id of `Design::default()` (Table 3) as of this format; change only on purpose.
-const PINNED_TABLE3_CAVITY_ID: &str = "3aa6cdb530a445ce";
+const PINNED_TABLE3_CAVITY_ID: &str = "29e7dbcc953e39e5";
 
 #[cfg(test)]
 mod tests {

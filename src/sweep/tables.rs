@@ -97,6 +97,18 @@ pub fn design_columns() -> &'static [ColumnSpec] {
             ColumnSpec::new("points", Kind::U32, "-", "map points solved"),
             ColumnSpec::new("points_ok", Kind::U32, "-", "map points with status ok"),
             ColumnSpec::new(
+                "points_ok_warned",
+                Kind::U32,
+                "-",
+                "ok map points carrying soft validity warnings (docs/validity.md)",
+            ),
+            ColumnSpec::new(
+                "warnings",
+                Kind::U32,
+                "-",
+                "union (bitwise or) of the ok map points' warnings bitmasks",
+            ),
+            ColumnSpec::new(
                 "efficiency_best",
                 Kind::F64,
                 "-",
@@ -328,7 +340,15 @@ pub const MAP_COLUMNS: &[ColumnSpec] = &[
         "status",
         Kind::Str,
         "",
-        "ok, infeasible_geometry, gross_slip, no_load, not_converged",
+        "ok, infeasible_geometry, gross_slip, no_load, not_converged, or a hard validity \
+         limit: hertz_geometry, hertz_pressure, film_thickness, reverse_slip",
+    ),
+    ColumnSpec::new(
+        "warnings",
+        Kind::U32,
+        "-",
+        "soft validity warnings bitmask: 1 hertz_pressure, 2 hertz_geometry, 4 mixed_film, \
+         8 massive_slip, 16 negative_slip, 32 boundary_film (docs/validity.md)",
     ),
     ColumnSpec::new("ratio", Kind::F64, "-", "ω_out/ω_in"),
     ColumnSpec::new("efficiency", Kind::F64, "-", "T_out ω_out / (T_in ω_in)"),
@@ -399,6 +419,7 @@ pub fn push_map_row(w: &mut TableWriter, g: &Generated, point_index: u32, p: &Po
         .f64(p.input_torque)
         .f64(p.input_speed)
         .str(r.status.as_str())
+        .u32(r.warnings)
         .f64(r.ratio)
         .f64(r.efficiency)
         .f64(r.cr)
@@ -430,6 +451,8 @@ pub struct Summary {
     pub status: &'static str,
     pub points: u32,
     pub points_ok: u32,
+    pub points_ok_warned: u32,
+    pub warnings: u32,
     pub efficiency_best: f64,
     pub efficiency_mean: f64,
     pub cr_min: f64,
@@ -448,6 +471,8 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
         status: "ok",
         points: 0,
         points_ok: 0,
+        points_ok_warned: 0,
+        warnings: 0,
         efficiency_best: f64::NEG_INFINITY,
         efficiency_mean: 0.0,
         cr_min: f64::INFINITY,
@@ -464,6 +489,8 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
             continue;
         }
         nok += 1;
+        s.points_ok_warned += u32::from(r.warnings != 0);
+        s.warnings |= r.warnings;
         s.efficiency_best = s.efficiency_best.max(r.efficiency);
         s.efficiency_mean += r.efficiency;
         s.cr_min = s.cr_min.min(r.cr);
@@ -540,6 +567,8 @@ pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary, launches
         .str(s.status)
         .u32(s.points)
         .u32(s.points_ok)
+        .u32(s.points_ok_warned)
+        .u32(s.warnings)
         .f64(s.efficiency_best)
         .f64(s.efficiency_mean)
         .f64(s.cr_min)
