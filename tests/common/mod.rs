@@ -162,3 +162,20 @@ pub fn tmp_files(dir: &Path) -> Vec<String> {
         .filter(|f| f.ends_with(".tmp"))
         .collect()
 }
+
+/// A GPU context for `test`, or `None` after a loud SKIPPED line when there is no adapter
+/// (a failure instead when TCVT_REQUIRE_GPU=1, as in CI with lavapipe).
+pub fn gpu_context(test: &str) -> Option<tcvt::gpu::GpuContext> {
+    match tcvt::gpu::GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) => {
+            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("{test}: TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!(
+                "\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n"
+            );
+            None
+        }
+    }
+}
