@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{gpu_context, read, sweep_ok, tcvt, write_sweep};
+use common::{gpu_context, paper_launches, read, sweep_ok, tcvt, write_sweep};
 use std::collections::BTreeMap;
 use tcvt::batch::{solve_cpu, Job, Solver};
 use tcvt::design::Design;
@@ -17,8 +17,7 @@ use tcvt::gpu::GpuSolver;
 use tcvt::physics::validity::{composite_roughness, warning, HERTZ_GEOMETRY_HARD};
 use tcvt::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
 use tcvt::sweep::SweepSpec;
-use tcvt::vehicle::launch::{run_launches, LaunchCase};
-use tcvt::vehicle::Placement;
+use tcvt::vehicle::launch::run_launches;
 
 const HARD: [Status; 4] = [
     Status::HertzGeometry,
@@ -177,13 +176,7 @@ fn the_papers_operating_range_breaks_no_hard_limit() {
             tally(file, &r);
         }
     }
-    let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
-        .into_iter()
-        .map(|p| LaunchCase {
-            dt: 0.25,
-            ..LaunchCase::paper(p)
-        })
-        .collect();
+    let cases = paper_launches(0.25);
     for (case, out) in cases.iter().zip(run_launches(&Solver::cpu(), &cases).unwrap()) {
         for s in &out.series.steps {
             let r = run(

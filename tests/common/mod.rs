@@ -163,6 +163,18 @@ pub fn tmp_files(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// The paper's three launches (cases a, b, c) at time step `dt` [s].
+pub fn paper_launches(dt: f64) -> Vec<tcvt::vehicle::launch::LaunchCase> {
+    use tcvt::vehicle::{launch::LaunchCase, Placement};
+    [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
+        .into_iter()
+        .map(|p| LaunchCase {
+            dt,
+            ..LaunchCase::paper(p)
+        })
+        .collect()
+}
+
 /// A GPU context for `test`, or `None` after a loud SKIPPED line when there is no adapter
 /// (a failure instead when TCVT_REQUIRE_GPU=1, as in CI with lavapipe).
 pub fn gpu_context(test: &str) -> Option<tcvt::gpu::GpuContext> {
