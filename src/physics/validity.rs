@@ -171,6 +171,16 @@ pub fn kinematic_slip(r: &CavityResult) -> f64 {
     r.cr * c + (omc(r.input.phi) - omc(r.output.phi)) / cos_s
 }
 
+/// `v > limit`, or NaN: a hard limit is broken unless the value is provably inside it.
+fn above(v: f64, limit: f64) -> bool {
+    v.is_nan() || v > limit
+}
+
+/// `v < limit`, or NaN.
+fn below(v: f64, limit: f64) -> bool {
+    v.is_nan() || v < limit
+}
+
 /// Largest (`larger`) or smallest of `acc` and `v`, a NaN winning so it fails every limit.
 fn worse(acc: f64, v: f64, larger: bool) -> f64 {
     if acc.is_nan() || !(v.is_nan() || (v > acc) == larger) {
@@ -191,9 +201,9 @@ pub fn check(design: &Design, sizes: &[ContactSize; 2], solved: Option<&CavityRe
         size = worse(worse(size, c.a / c.rx, true), c.b / ra, true);
         p0 = worse(p0, c.p0, true);
     }
-    let mut limit = if !(size <= HERTZ_GEOMETRY_HARD) {
+    let mut limit = if above(size, HERTZ_GEOMETRY_HARD) {
         Some(Status::HertzGeometry)
-    } else if !(p0 <= m.max_hertz_pressure) {
+    } else if above(p0, m.max_hertz_pressure) {
         Some(Status::HertzPressure)
     } else {
         None
@@ -209,9 +219,9 @@ pub fn check(design: &Design, sizes: &[ContactSize; 2], solved: Option<&CavityRe
         let film = worse(r.input.film_thickness, r.output.film_thickness, false);
         // λ < limit written as h < limit·σ, so σ = 0 (ideally smooth) never divides.
         let sigma = composite_roughness(design);
-        let reverse = !(kinematic_slip(r) >= -SLIP_SIGN_TOL);
+        let reverse = below(kinematic_slip(r), -SLIP_SIGN_TOL);
         if limit.is_none() {
-            limit = if !(film >= design.lubricant.min_film_thickness) {
+            limit = if below(film, design.lubricant.min_film_thickness) {
                 Some(Status::FilmThickness)
             } else if reverse {
                 Some(Status::ReverseSlip)
