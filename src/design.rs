@@ -81,6 +81,32 @@ pub struct Material {
     pub roller_youngs_modulus: f64,
     /// Poisson ratio of the rollers [-].
     pub roller_poisson: f64,
+    /// Largest admissible Hertz pressure p0 [Pa]: above it a point is `hertz_pressure`
+    /// (docs/validity.md; default 4.0 GPa, the ISO 76 static capacity of roller contacts).
+    #[serde(default = "Material::default_max_hertz_pressure")]
+    pub max_hertz_pressure: f64,
+    /// Hertz pressure p0 above which a point carries the `hertz_pressure` warning [Pa]
+    /// (default 2.7 GPa, the full-load design pressure of a production half-toroidal CVT).
+    #[serde(default = "Material::default_fatigue_hertz_pressure")]
+    pub fatigue_hertz_pressure: f64,
+    /// RMS roughness Rq of the disks' traction surfaces [m] (default 0.05 µm, superfinished).
+    #[serde(default = "Material::default_roughness")]
+    pub disk_roughness: f64,
+    /// RMS roughness Rq of the rollers' traction surfaces [m] (default 0.05 µm).
+    #[serde(default = "Material::default_roughness")]
+    pub roller_roughness: f64,
+}
+
+impl Material {
+    fn default_max_hertz_pressure() -> f64 {
+        4.0e9
+    }
+    fn default_fatigue_hertz_pressure() -> f64 {
+        2.7e9
+    }
+    fn default_roughness() -> f64 {
+        0.05e-6
+    }
 }
 
 /// Traction fluid (Eqs. 18-20, Table 3).
@@ -99,6 +125,10 @@ pub struct Lubricant {
     pub tau_l0: f64,
     /// Limiting shear stress pressure coefficient ζ = ∂τ_L/∂p [-].
     pub zeta: f64,
+    /// Thinnest film the continuum EHD model (Eqs. 17-20) is trusted for [m]: below it a
+    /// point is `film_thickness` (docs/validity.md; default 10 nm).
+    #[serde(default = "Lubricant::default_min_film_thickness")]
+    pub min_film_thickness: f64,
 }
 
 /// Loading cam (Eq. 22) with optional constant preload (the conical disc spring).
@@ -154,6 +184,10 @@ impl Default for Design {
                 disk_poisson: 0.3,
                 roller_youngs_modulus: 210e9,
                 roller_poisson: 0.3,
+                max_hertz_pressure: Material::default_max_hertz_pressure(),
+                fatigue_hertz_pressure: Material::default_fatigue_hertz_pressure(),
+                disk_roughness: Material::default_roughness(),
+                roller_roughness: Material::default_roughness(),
             },
             lubricant: Lubricant::table3(),
             cam: Cam {
@@ -180,7 +214,12 @@ impl Lubricant {
             z1: 0.85,
             tau_l0: 0.02e9,
             zeta: 0.085,
+            min_film_thickness: Self::default_min_film_thickness(),
         }
+    }
+
+    fn default_min_film_thickness() -> f64 {
+        10e-9
     }
 
     /// Named fluid presets, for sweeps and the CLI. `table3` is the paper's; the others are
@@ -272,6 +311,17 @@ pub const RANGES: &[Field<Design>] = &[
         "half-toroidal CVTs run 2 or 3 rollers per cavity; 4 is the most that fit around the disks"),
     whole!(cavities, "-", Bounds::closed(1.0, 4.0),
         "one or two cavities in production (double cavity); up to 4 for studies"),
+    // Validity limits (docs/validity.md).
+    real!(material.max_hertz_pressure, "Pa", Bounds::closed(0.1e9, 10e9),
+        "the hard Hertz limit, from polymer-like contacts to ceramics; traction drives are designed to 2.5-4 GPa; default 4 GPa (ISO 76 static capacity of roller contacts)"),
+    real!(material.fatigue_hertz_pressure, "Pa", Bounds::closed(0.1e9, 10e9),
+        "the soft (rolling-fatigue) Hertz limit, a warning above it; default 2.7 GPa (full-load design pressure of a production half-toroidal CVT)"),
+    real!(material.disk_roughness, "m", Bounds::closed(0.0, 5e-6),
+        "Rq from ideally smooth (0: λ not checked) to a rough-turned 5 µm; ground and superfinished disks ~0.05 µm"),
+    real!(material.roller_roughness, "m", Bounds::closed(0.0, 5e-6),
+        "Rq as the disk's; default 0.05 µm"),
+    real!(lubricant.min_film_thickness, "m", Bounds::closed(0.0, 1e-6),
+        "the hard minimum central film, from none (0: not checked) to 1 µm; default 10 nm"),
 ];
 
 /// The registry entry of a field by its TOML path.

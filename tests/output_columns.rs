@@ -125,6 +125,7 @@ fn cavity(d: &mut Distinct) -> CavityResult {
         input: contact(d),
         output: contact(d),
         evaluations: d.count() as u32,
+        warnings: d.count() as u32,
     }
 }
 
@@ -311,6 +312,7 @@ fn map_columns_hold_their_point_and_result_field() {
     let r = cavity(&mut d);
     let got = write_one(map_columns(), |w| push_map_row(w, &g, 17, &p, &r));
 
+    let warnings = r.warnings;
     let res = object(r);
     let mut want: BTreeMap<String, Value> = res
         .iter()
@@ -331,6 +333,8 @@ fn map_columns_hold_their_point_and_result_field() {
             want.insert(format!("{col}_{suffix}"), c[field].clone());
         }
     }
+    // JSON names the warnings; Parquet holds their bitmask.
+    want.insert("warnings".into(), json!(warnings));
     // The point's own values (the result's input_torque is what the contacts carried).
     let theta = p.theta.unwrap();
     for (k, v) in [
@@ -373,6 +377,8 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
         status: "partial",
         points: d.count() as u32,
         points_ok: d.count() as u32,
+        points_ok_warned: d.count() as u32,
+        warnings: d.count() as u32,
         efficiency_best: d.next(),
         efficiency_mean: d.next(),
         cr_min: d.next(),
@@ -414,6 +420,8 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
         ("status", json!(s.status)),
         ("points", json!(s.points)),
         ("points_ok", json!(s.points_ok)),
+        ("points_ok_warned", json!(s.points_ok_warned)),
+        ("warnings", json!(s.warnings)),
         ("efficiency_best", json!(s.efficiency_best)),
         ("efficiency_mean", json!(s.efficiency_mean)),
         ("cr_min", json!(s.cr_min)),

@@ -6,6 +6,7 @@ use clap::Args;
 use std::fmt::Write;
 use std::path::PathBuf;
 use tcvt::design::{Design, RollerRollingRadius};
+use tcvt::physics::validity::warning;
 use tcvt::physics::{solve, OperatingPoint, SolverConfig};
 
 #[derive(Debug, Args)]
@@ -31,7 +32,8 @@ pub struct PointArgs {
     /// Eq. 6 roller rolling-direction radius: `exact` (R, Meusnier) or `paper` (r_R).
     #[arg(long)]
     pub roller_rolling_radius: Option<RollerRollingRadius>,
-    /// Print one JSON object (SI units) instead of the human summary.
+    /// Print one JSON object (SI units) instead of the human summary; `warnings` is the list
+    /// of soft validity warnings (docs/validity.md).
     #[arg(long)]
     pub json: bool,
 }
@@ -100,6 +102,16 @@ pub fn run(args: PointArgs) -> Result<()> {
     }
     let mut s = String::new();
     writeln!(s, "status            {}", r.status)?;
+    let warnings = warning::names(r.warnings);
+    writeln!(
+        s,
+        "warnings          {}",
+        if warnings.is_empty() {
+            "none".to_string()
+        } else {
+            warnings.join(", ")
+        }
+    )?;
     writeln!(
         s,
         "ratio             {:.6}  (ideal {:.6})",

@@ -122,6 +122,18 @@ pub fn design_columns() -> &'static Table<Designs> {
             Column::u32("points_ok", "-", "map points with status ok", |r: &DesignRow| {
                 r.summary.points_ok
             }),
+            Column::u32(
+                "points_ok_warned",
+                "-",
+                "ok map points carrying soft validity warnings (docs/validity.md)",
+                |r: &DesignRow| r.summary.points_ok_warned,
+            ),
+            Column::u32(
+                "warnings",
+                "-",
+                "union (bitwise or) of the ok map points' warnings bitmasks",
+                |r: &DesignRow| r.summary.warnings,
+            ),
             Column::f64(
                 "efficiency_best",
                 "-",
@@ -447,8 +459,16 @@ pub fn map_columns() -> &'static Table<Maps> {
             Column::str(
                 "status",
                 "",
-                "ok, infeasible_geometry, gross_slip, no_load, not_converged",
+                "ok, infeasible_geometry, gross_slip, no_load, not_converged, or a hard validity \
+                 limit: hertz_geometry, hertz_pressure, film_thickness, reverse_slip",
                 |r: &MapRow| r.result.status.as_str().into(),
+            ),
+            Column::u32(
+                "warnings",
+                "-",
+                "soft validity warnings bitmask: 1 hertz_pressure, 2 hertz_geometry, 4 mixed_film, \
+                 8 massive_slip, 16 negative_slip, 32 boundary_film (docs/validity.md)",
+                |r: &MapRow| r.result.warnings,
             ),
             num("ratio", "-", "ω_out/ω_in", |r| r.result.ratio),
             num("efficiency", "-", "T_out ω_out / (T_in ω_in)", |r| {
@@ -556,6 +576,8 @@ pub struct Summary {
     pub status: &'static str,
     pub points: u32,
     pub points_ok: u32,
+    pub points_ok_warned: u32,
+    pub warnings: u32,
     pub efficiency_best: f64,
     pub efficiency_mean: f64,
     pub cr_min: f64,
@@ -574,6 +596,8 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
         status: "ok",
         points: 0,
         points_ok: 0,
+        points_ok_warned: 0,
+        warnings: 0,
         efficiency_best: f64::NEG_INFINITY,
         efficiency_mean: 0.0,
         cr_min: f64::INFINITY,
@@ -590,6 +614,8 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
             continue;
         }
         nok += 1;
+        s.points_ok_warned += u32::from(r.warnings != 0);
+        s.warnings |= r.warnings;
         s.efficiency_best = s.efficiency_best.max(r.efficiency);
         s.efficiency_mean += r.efficiency;
         s.cr_min = s.cr_min.min(r.cr);
