@@ -2,16 +2,56 @@
 //! padding to a multiple of 16 bytes; `tests/shaders_naga.rs` checks every size and field
 //! offset against naga's layout of the WGSL struct of the same name.
 
+use super::GpuError;
 use crate::design::{Design, RollerRollingRadius};
 use crate::physics::contact::equivalent_modulus;
 use crate::physics::lubricant::pressure_viscosity_coefficient;
 use crate::physics::{CavityResult, ContactResult, Losses, OperatingPoint, Status};
 
-/// Field names and byte offsets of a mirrored struct, for the layout test.
-pub trait GpuLayout: bytemuck::Pod {
-    /// Name of the WGSL struct.
+/// The WGSL name of a type the host puts in a buffer (checked against the kernel
+/// registry's input and output types at dispatch).
+pub trait WgslType: bytemuck::Pod {
     const WGSL_NAME: &'static str;
+}
+
+impl WgslType for f32 {
+    const WGSL_NAME: &'static str = "f32";
+}
+
+/// Field names and byte offsets of a mirrored struct, for the layout test.
+pub trait GpuLayout: WgslType {
     fn field_offsets() -> Vec<(&'static str, usize)>;
+}
+
+/// An input row that names a design: its index into the dispatch's design table. The
+/// dispatch checks every index against the table (the one check of the GPU path) and,
+/// for a chunk that binds only the designs it uses, rewrites it.
+pub trait DesignIndexed: Copy {
+    fn design_index(&self) -> Option<u32>;
+    fn with_design_index(self, design: u32) -> Self;
+}
+
+macro_rules! design_indexed {
+    (with $($t:ty),*) => {$(
+        impl DesignIndexed for $t {
+            fn design_index(&self) -> Option<u32> {
+                Some(self.design)
+            }
+            fn with_design_index(self, design: u32) -> Self {
+                Self { design, ..self }
+            }
+        }
+    )*};
+    (without $($t:ty),*) => {$(
+        impl DesignIndexed for $t {
+            fn design_index(&self) -> Option<u32> {
+                None
+            }
+            fn with_design_index(self, _: u32) -> Self {
+                self
+            }
+        }
+    )*};
 }
 
 macro_rules! gpu_struct {
@@ -22,8 +62,10 @@ macro_rules! gpu_struct {
         pub struct $name {
             $($(#[$fm])* pub $f: $t),*
         }
-        impl GpuLayout for $name {
+        impl WgslType for $name {
             const WGSL_NAME: &'static str = stringify!($name);
+        }
+        impl GpuLayout for $name {
             fn field_offsets() -> Vec<(&'static str, usize)> {
                 vec![$((stringify!($f), std::mem::offset_of!($name, $f))),*]
             }
@@ -212,6 +254,9 @@ gpu_struct!(CavityOut {
     output: ContactOut,
 });
 
+design_indexed!(with JobGpu, LubricantIn, TractionIn);
+design_indexed!(without HertzIn, f32);
+
 impl DesignGpu {
     /// Flatten a design; derived constants in f64, then rounded once.
     pub fn from_design(d: &Design) -> DesignGpu {
@@ -296,10 +341,11 @@ impl ContactOut {
 }
 
 impl CavityOut {
-    /// The f32 result widened to the CPU's result row.
-    pub fn widen(&self) -> CavityResult {
-        CavityResult {
-            status: Status::from_code(self.status),
+    /// The f32 result widened to the CPU's result row; a status code that names no
+    /// [`Status`] (a corrupt row) is an error, never a silent `not_converged`.
+    pub fn widen(&self) -> Result<CavityResult, crate::physics::cavity::UnknownStatusCode> {
+        Ok(CavityResult {
+            status: Status::try_from_code(self.status)?,
             ratio: self.ratio as f64,
             ratio_ideal: self.ratio_ideal as f64,
             efficiency: self.efficiency as f64,
@@ -321,8 +367,17 @@ impl CavityOut {
             input: self.input.widen(),
             output: self.output.widen(),
             evaluations: self.evaluations,
-        }
+        })
     }
+}
+
+/// Rows read back from the cavity kernel widened to f64, in order; the first row with an
+/// unknown status code is a [`GpuError::BadStatus`].
+pub fn widen_rows(rows: &[CavityOut]) -> Result<Vec<CavityResult>, GpuError> {
+    rows.iter()
+        .enumerate()
+        .map(|(index, r)| r.widen().map_err(|e| GpuError::BadStatus { index, code: e.0 }))
+        .collect()
 }
 
 /// A mirrored struct's (WGSL name, size, field offsets).
@@ -348,4 +403,30 @@ pub fn all_layouts() -> Vec<LayoutInfo> {
         one::<ContactOut>(),
         one::<CavityOut>(),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_status_code_widens_and_an_unknown_one_is_an_error() {
+        for s in Status::ALL {
+            let row = CavityOut {
+                status: s as u32,
+                ..Default::default()
+            };
+            assert_eq!(row.widen().map(|r| r.status), Ok(s));
+        }
+        let mut rows = vec![CavityOut::default(); 3];
+        rows[2].status = Status::ALL.len() as u32;
+        match widen_rows(&rows) {
+            Err(GpuError::BadStatus { index: 2, code }) => assert_eq!(code, Status::ALL.len() as u32),
+            other => panic!("expected BadStatus at row 2, got {other:?}"),
+        }
+        rows[2].status = u32::MAX;
+        assert!(widen_rows(&rows).is_err());
+        rows[2].status = 0;
+        assert_eq!(widen_rows(&rows).map(|r| r.len()).ok(), Some(3));
+    }
 }

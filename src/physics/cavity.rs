@@ -69,21 +69,26 @@ impl Status {
             Status::NotConverged => "not_converged",
         }
     }
-
-    pub fn from_code(code: u32) -> Status {
-        match code {
-            0 => Status::Ok,
-            1 => Status::InfeasibleGeometry,
-            2 => Status::GrossSlip,
-            3 => Status::NoLoad,
-            _ => Status::NotConverged,
-        }
-    }
 }
 
 impl std::fmt::Display for Status {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
+    }
+}
+
+/// A status code that names no [`Status`] (e.g. a corrupt GPU result row).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("unknown status code {0}")]
+pub struct UnknownStatusCode(pub u32);
+
+impl Status {
+    /// The status of a `repr(u32)` code, or an error for a code no status has.
+    pub fn try_from_code(code: u32) -> Result<Status, UnknownStatusCode> {
+        Status::ALL
+            .into_iter()
+            .find(|s| *s as u32 == code)
+            .ok_or(UnknownStatusCode(code))
     }
 }
 
