@@ -2,11 +2,37 @@
 //! rows out, on the CPU (rayon, f64) or on the GPU (f32) behind the same call. The vehicle
 //! launch and the sweeps ask this interface for their cavity solves and never know which
 //! backend answered.
+//!
+//! Dependencies run one way: cli → sweep / vehicle → batch → gpu, physics. The GPU solver
+//! front ([`GpuSolver`]) and the CPU-vs-GPU comparison ([`validate`]) live here, so `gpu/`
+//! is a leaf that knows nothing of jobs or batches.
+//!
+//! Backend policy (`--backend auto`, docs/gpu.md): a real GPU on a validated backend
+//! ([`crate::gpu::GpuContext::auto`]), never a software adapter nor GL; batches of fewer
+//! than [`GPU_MIN_BATCH`] jobs go to the CPU path even then (a GPU solve pays a fixed cost
+//! per dispatch). `--backend gpu` takes any adapter and sends it every batch.
+
+mod gpu;
+pub mod validate;
 
 use crate::design::Design;
-use crate::gpu::{GpuContext, GpuError, GpuSolver};
+use crate::gpu::{GpuContext, GpuError};
 use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig};
+pub use gpu::GpuSolver;
 use rayon::prelude::*;
+
+/// Smallest batch `--backend auto` sends to a GPU; smaller ones are solved on the CPU.
+///
+/// Measured on lavapipe (the only adapter lent so far), where the time of a GPU batch is
+/// about flat below a few hundred jobs (the multi-pass solve's submits and read-backs, not
+/// the jobs, cost the time) and the CPU path's grows linearly: `cargo bench --bench gpu`,
+/// group `crossover`, gives the batch size where the two meet (docs/gpu.md has the
+/// figures). A real GPU dispatches faster but also solves more per dispatch: the crossover
+/// is re-measured by `scripts/gpu-check.sh` there. [`GPU_MIN_BATCH_ENV`] overrides it.
+pub const GPU_MIN_BATCH: usize = 64;
+
+/// Environment variable that overrides [`GPU_MIN_BATCH`] (a whole number of jobs, ≥ 0).
+pub const GPU_MIN_BATCH_ENV: &str = "TCVT_GPU_MIN_BATCH";
 
 /// One job of a batch: an index into the batch's design table and an operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,27 +47,55 @@ pub struct Job {
 )]
 #[serde(rename_all = "lowercase")]
 pub enum BackendChoice {
-    /// A GPU adapter when one exists, else the CPU (saying so on stderr).
+    /// A real GPU (discrete, integrated or virtual; never a software adapter such as
+    /// lavapipe, nor GL) when one exists, else the CPU (saying so on stderr). Batches too
+    /// small to pay for a GPU dispatch run on the CPU.
     #[default]
     Auto,
-    /// A GPU adapter, or an error.
+    /// Any GPU adapter, software ones included (the GPU tests use lavapipe), or an error.
     Gpu,
     /// The f64 CPU reference path on all threads.
     Cpu,
 }
 
+/// Which backend answers: the one a [`Solver`] resolved to, or the one a batch ran on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    /// The f64 CPU reference path.
+    Cpu,
+    /// The f32 WGSL path.
+    Gpu,
+}
+
+impl BackendKind {
+    /// "cpu" or "gpu": the `backend` key of the Parquet files' metadata.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            BackendKind::Cpu => "cpu",
+            BackendKind::Gpu => "gpu",
+        }
+    }
+}
+
+impl std::fmt::Display for BackendKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
-    #[error("--backend gpu: no GPU adapter found ({0})")]
-    NoAdapter(String),
     #[error("job {index} names design {design}, but the batch has {designs} designs")]
     BadDesignIndex {
         index: usize,
         design: u32,
         designs: usize,
     },
-    #[error("GPU: {0}")]
-    Gpu(String),
+    #[error("{GPU_MIN_BATCH_ENV} = {value:?}: expected a whole number of jobs in [0, inf)")]
+    BadMinBatch { value: String },
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
 }
 
 /// The backend a [`Solver`] resolved to.
@@ -52,20 +106,21 @@ pub enum Backend {
     Gpu(Box<GpuSolver>),
 }
 
-impl From<GpuError> for BatchError {
-    fn from(e: GpuError) -> Self {
-        match e {
-            GpuError::NoAdapter(m) => BatchError::NoAdapter(m),
-            other => BatchError::Gpu(other.to_string()),
-        }
-    }
-}
-
 /// A batch cavity solver on one backend.
 #[derive(Debug)]
 pub struct Solver {
     backend: Backend,
     cfg: SolverConfig,
+    /// Batches smaller than this go to the CPU path (0 on an explicit GPU choice).
+    gpu_min_batch: usize,
+}
+
+/// [`GPU_MIN_BATCH`], or its override from [`GPU_MIN_BATCH_ENV`].
+pub fn gpu_min_batch() -> Result<usize, BatchError> {
+    match std::env::var(GPU_MIN_BATCH_ENV) {
+        Err(_) => Ok(GPU_MIN_BATCH),
+        Ok(v) => v.trim().parse().map_err(|_| BatchError::BadMinBatch { value: v }),
+    }
 }
 
 impl Solver {
@@ -74,35 +129,52 @@ impl Solver {
         Solver {
             backend: Backend::Cpu,
             cfg: SolverConfig::default(),
+            gpu_min_batch: 0,
         }
     }
 
-    /// The GPU solver on an already opened context (tests and benches inject their own).
+    /// The GPU solver on an already opened context (tests and benches inject their own):
+    /// every batch runs on it, whatever its size.
     pub fn gpu(ctx: GpuContext) -> Result<Solver, BatchError> {
         Ok(Solver {
             backend: Backend::Gpu(Box::new(GpuSolver::new(ctx)?)),
             cfg: SolverConfig::default(),
+            gpu_min_batch: 0,
         })
     }
 
-    /// Resolve a backend choice. `Auto` takes the best GPU adapter wgpu sees (a real GPU
-    /// first, a software adapter such as lavapipe last), and otherwise falls back to the CPU
-    /// and says so on stderr; `Gpu` without an adapter is an error.
+    /// Resolve a backend choice. `Auto` takes a real GPU ([`GpuContext::auto`]) with the
+    /// small-batch rule ([`gpu_min_batch`]), and otherwise the CPU, saying so on stderr;
+    /// `Gpu` takes any adapter ([`GpuContext::new`]) and is an error without one.
     pub fn new(choice: BackendChoice) -> Result<Solver, BatchError> {
         match choice {
             BackendChoice::Cpu => Ok(Solver::cpu()),
             BackendChoice::Gpu => Solver::gpu(GpuContext::new()?),
-            BackendChoice::Auto => match GpuContext::new().map_err(BatchError::from).and_then(Solver::gpu) {
-                Ok(s) => Ok(s),
-                Err(e) => {
-                    eprintln!(
-                        "tcvt: WARNING: no usable GPU ({e}); falling back to the CPU (f64 reference path, {} threads)",
-                        rayon::current_num_threads()
-                    );
-                    Ok(Solver::cpu())
+            BackendChoice::Auto => {
+                let min_batch = gpu_min_batch()?;
+                match GpuContext::auto().map_err(BatchError::from).and_then(Solver::gpu) {
+                    Ok(s) => Ok(s.with_gpu_min_batch(min_batch)),
+                    Err(e) => {
+                        eprintln!(
+                            "tcvt: --backend auto: {e}; using the CPU (f64 reference path, {} threads)",
+                            rayon::current_num_threads()
+                        );
+                        Ok(Solver::cpu())
+                    }
                 }
-            },
+            }
         }
+    }
+
+    /// Send batches of fewer than `n` jobs to the CPU path (a GPU solver only).
+    pub fn with_gpu_min_batch(mut self, n: usize) -> Solver {
+        self.gpu_min_batch = n;
+        self
+    }
+
+    /// The smallest batch the GPU answers (0 on the CPU backend and on `--backend gpu`).
+    pub fn gpu_min_batch(&self) -> usize {
+        self.gpu_min_batch
     }
 
     /// The backend this solver resolved to.
@@ -114,12 +186,25 @@ impl Solver {
         &self.cfg
     }
 
-    /// "cpu" or "gpu".
-    pub fn backend_name(&self) -> &'static str {
+    /// The backend this solver resolved to, as a kind.
+    pub fn kind(&self) -> BackendKind {
         match self.backend {
-            Backend::Cpu => "cpu",
-            Backend::Gpu(_) => "gpu",
+            Backend::Cpu => BackendKind::Cpu,
+            Backend::Gpu(_) => BackendKind::Gpu,
         }
+    }
+
+    /// The backend that answers a batch of `jobs` jobs: the CPU below the small-batch rule.
+    pub fn kind_for(&self, jobs: usize) -> BackendKind {
+        match self.backend {
+            Backend::Gpu(_) if jobs >= self.gpu_min_batch => BackendKind::Gpu,
+            _ => BackendKind::Cpu,
+        }
+    }
+
+    /// "cpu" or "gpu" (the Parquet `backend` metadata): [`Solver::kind`] as text.
+    pub fn backend_name(&self) -> &'static str {
+        self.kind().as_str()
     }
 
     /// A human name of the device: the adapter's name, or the CPU's thread count.
@@ -133,7 +218,8 @@ impl Solver {
         }
     }
 
-    /// Solve every job; results in job order.
+    /// Solve every job; results in job order. The design indices are checked here, once,
+    /// for either backend.
     pub fn solve(&self, designs: &[Design], jobs: &[Job]) -> Result<Vec<CavityResult>, BatchError> {
         for (index, j) in jobs.iter().enumerate() {
             if j.design as usize >= designs.len() {
@@ -144,9 +230,9 @@ impl Solver {
                 });
             }
         }
-        match &self.backend {
-            Backend::Cpu => Ok(solve_cpu(designs, jobs, &self.cfg)),
-            Backend::Gpu(g) => Ok(g.solve(designs, jobs, &self.cfg)?),
+        match (&self.backend, self.kind_for(jobs.len())) {
+            (Backend::Gpu(g), BackendKind::Gpu) => Ok(g.solve(designs, jobs, &self.cfg)?),
+            _ => Ok(solve_cpu(designs, jobs, &self.cfg)),
         }
     }
 }

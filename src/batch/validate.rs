@@ -1,8 +1,14 @@
 //! GPU-vs-CPU agreement: random points across the design space and operating range, and
-//! a comparison of the two backends' rows with the tolerances of issue 3. Used by
+//! a comparison of the two backends' rows with the GPU path's tolerances. Used by
 //! `tcvt validate` and `tests/gpu_vs_cpu.rs`.
+//!
+//! The comparison runs in phases: statuses (agreement, and whether a disagreement sits at a
+//! status boundary), then for each point both backends solve `ok` the outputs past their
+//! allowance (is the CPU itself that sensitive at the f32 path's noise?), then the worst
+//! deviation of every compared output ([`Compared`]: a name, how to read it from a row, and
+//! its [`Allowance`]), then the verdict.
 
-use crate::batch::Job;
+use super::Job;
 use crate::design::{Design, Lubricant};
 use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
 use rand::{Rng, SeedableRng};
@@ -198,10 +204,93 @@ fn at_boundary(design: &Design, op: &OperatingPoint, cfg: &SolverConfig, delta: 
     variants.iter().any(|v| solve(design, v, cfg).status != base)
 }
 
+/// How far an output may deviate between the backends.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Allowance {
+    /// |gpu − cpu| ≤ the value.
+    Absolute(f64),
+    /// |gpu − cpu| ≤ the value × |cpu|.
+    Relative(f64),
+    /// |gpu − cpu| ≤ abs + rel × |cpu|.
+    AbsRel { abs: f64, rel: f64 },
+    /// Reported, not gated.
+    Informational,
+}
+
+impl Allowance {
+    pub fn is_gated(self) -> bool {
+        self != Allowance::Informational
+    }
+
+    /// Is |gpu − cpu| past the allowance? (A NaN deviation is not: the worst-case gate
+    /// counts it as infinite instead.)
+    pub fn exceeded(self, cpu: f64, gpu: f64) -> bool {
+        let d = (gpu - cpu).abs();
+        match self {
+            Allowance::Absolute(a) => d > a,
+            Allowance::Relative(r) => d > r * cpu.abs(),
+            Allowance::AbsRel { abs, rel } => d > abs + rel * cpu.abs(),
+            Allowance::Informational => false,
+        }
+    }
+
+    /// The deviation `d` (relative deviation `rel`) over the allowance; `None` when
+    /// informational.
+    fn over(self, cpu: f64, d: f64, rel: f64) -> Option<f64> {
+        match self {
+            Allowance::Absolute(a) => Some(d / a),
+            Allowance::Relative(r) => Some(rel / r),
+            Allowance::AbsRel { abs, rel: r } => Some(d / (abs + r * cpu.abs())),
+            Allowance::Informational => None,
+        }
+    }
+}
+
+/// One output the comparison reads from both backends' rows, with its allowance.
+#[derive(Debug, Clone, Copy)]
+pub struct Compared {
+    pub output: &'static str,
+    pub value: fn(&CavityResult) -> f64,
+    pub allowance: Allowance,
+}
+
+impl Tolerances {
+    /// Every compared output, in report order; the gated ones come first.
+    pub fn compared(&self) -> [Compared; 11] {
+        let slip = Allowance::AbsRel {
+            abs: self.slip_abs,
+            rel: self.slip_rel,
+        };
+        let info = Allowance::Informational;
+        let c = |output, value: fn(&CavityResult) -> f64, allowance| Compared {
+            output,
+            value,
+            allowance,
+        };
+        [
+            c(
+                "efficiency",
+                |r| r.efficiency,
+                Allowance::Absolute(self.efficiency_abs),
+            ),
+            c("ratio", |r| r.ratio, Allowance::Relative(self.ratio_rel)),
+            c("cr", |r| r.cr, slip),
+            c("slip_in", |r| r.slip_in, slip),
+            c("slip_out", |r| r.slip_out, slip),
+            c("ratio_ideal", |r| r.ratio_ideal, info),
+            c("output_torque", |r| r.output_torque, info),
+            c("loss_total", |r| r.losses.total(), info),
+            c("input.p0", |r| r.input.p0, info),
+            c("input.film_thickness", |r| r.input.film_thickness, info),
+            c("output.spin_pole_r", |r| r.output.spin_pole_r, info),
+        ]
+    }
+}
+
+/// The running worst deviation of one compared output.
 struct Acc {
-    output: &'static str,
-    abs_tol: Option<(f64, f64)>, // (abs, rel) allowance; None = informational
-    rel_only: Option<f64>,
+    compared: Compared,
     max_abs: f64,
     max_rel: f64,
     max_over: f64,
@@ -210,11 +299,9 @@ struct Acc {
 }
 
 impl Acc {
-    fn new(output: &'static str, abs_tol: Option<(f64, f64)>, rel_only: Option<f64>) -> Acc {
+    fn new(compared: Compared) -> Acc {
         Acc {
-            output,
-            abs_tol,
-            rel_only,
+            compared,
             max_abs: 0.0,
             max_rel: 0.0,
             max_over: 0.0,
@@ -223,7 +310,8 @@ impl Acc {
         }
     }
 
-    fn add(&mut self, i: usize, cpu: f64, gpu: f64) {
+    fn add(&mut self, i: usize, cpu: &CavityResult, gpu: &CavityResult) {
+        let (cpu, gpu) = ((self.compared.value)(cpu), (self.compared.value)(gpu));
         let d = (gpu - cpu).abs();
         let d = if d.is_nan() { f64::INFINITY } else { d };
         let rel = if cpu != 0.0 {
@@ -234,19 +322,15 @@ impl Acc {
             f64::INFINITY
         };
         self.max_abs = self.max_abs.max(d);
-        let informational = self.abs_tol.is_none() && self.rel_only.is_none();
+        let allowance = self.compared.allowance;
         if rel > self.max_rel {
             self.max_rel = rel;
-            if informational {
+            if !allowance.is_gated() {
                 self.worst = Some(i);
                 self.at = (cpu, gpu);
             }
         }
-        let over = if let Some((a, r)) = self.abs_tol {
-            d / (a + r * cpu.abs())
-        } else if let Some(r) = self.rel_only {
-            rel / r
-        } else {
+        let Some(over) = allowance.over(cpu, d, rel) else {
             return;
         };
         if over > self.max_over || self.worst.is_none() {
@@ -257,12 +341,11 @@ impl Acc {
     }
 
     fn finish(self) -> Worst {
-        let gated = self.abs_tol.is_some() || self.rel_only.is_some();
         Worst {
-            output: self.output,
+            output: self.compared.output,
             max_abs: self.max_abs,
             max_rel: self.max_rel,
-            max_over_tolerance: if gated { Some(self.max_over) } else { None },
+            max_over_tolerance: self.compared.allowance.is_gated().then_some(self.max_over),
             worst_index: self.worst,
             cpu_at_worst: self.at.0,
             gpu_at_worst: self.at.1,
@@ -270,41 +353,39 @@ impl Acc {
     }
 }
 
-/// Compare the two backends' rows.
-pub fn compare(
+/// Phase 1: status histograms, agreements, and every disagreement with whether the CPU's
+/// own status changes nearby.
+struct Statuses {
+    cpu_counts: [usize; 5],
+    gpu_counts: [usize; 5],
+    agree: usize,
+    /// Indices where both backends say `ok`.
+    both_ok: Vec<usize>,
+    disagreements: Vec<Disagreement>,
+}
+
+fn statuses(
     designs: &[Design],
     jobs: &[Job],
     cpu: &[CavityResult],
     gpu: &[CavityResult],
     cfg: &SolverConfig,
     tol: &Tolerances,
-) -> Report {
-    let mut cpu_counts = [0usize; 5];
-    let mut gpu_counts = [0usize; 5];
-    let mut disagreements = Vec::new();
-    let mut accs = vec![
-        Acc::new("efficiency", Some((tol.efficiency_abs, 0.0)), None),
-        Acc::new("ratio", None, Some(tol.ratio_rel)),
-        Acc::new("cr", Some((tol.slip_abs, tol.slip_rel)), None),
-        Acc::new("slip_in", Some((tol.slip_abs, tol.slip_rel)), None),
-        Acc::new("slip_out", Some((tol.slip_abs, tol.slip_rel)), None),
-        Acc::new("ratio_ideal", None, None),
-        Acc::new("output_torque", None, None),
-        Acc::new("loss_total", None, None),
-        Acc::new("input.p0", None, None),
-        Acc::new("input.film_thickness", None, None),
-        Acc::new("output.spin_pole_r", None, None),
-    ];
-    let mut both_ok = 0;
-    let mut agree = 0;
-    let mut ill_conditioned = Vec::new();
+) -> Statuses {
+    let mut st = Statuses {
+        cpu_counts: [0; 5],
+        gpu_counts: [0; 5],
+        agree: 0,
+        both_ok: Vec::new(),
+        disagreements: Vec::new(),
+    };
     for (i, (c, g)) in cpu.iter().zip(gpu).enumerate() {
-        cpu_counts[status_index(c.status)] += 1;
-        gpu_counts[status_index(g.status)] += 1;
+        st.cpu_counts[status_index(c.status)] += 1;
+        st.gpu_counts[status_index(g.status)] += 1;
         if c.status != g.status {
             let j = &jobs[i];
             let d = &designs[j.design as usize];
-            disagreements.push(Disagreement {
+            st.disagreements.push(Disagreement {
                 index: i,
                 cpu: c.status,
                 gpu: g.status,
@@ -312,88 +393,76 @@ pub fn compare(
             });
             continue;
         }
-        agree += 1;
-        if c.status != Status::Ok {
-            continue;
-        }
-        both_ok += 1;
-        let j = &jobs[i];
-        let d = &designs[j.design as usize];
-        let over = |name: &str, cv: f64, gv: f64| -> bool {
-            let dv = (gv - cv).abs();
-            match name {
-                "efficiency" => dv > tol.efficiency_abs,
-                "ratio" => dv > tol.ratio_rel * cv.abs(),
-                _ => dv > tol.slip_abs + tol.slip_rel * cv.abs(),
-            }
-        };
-        let gated = [
-            ("efficiency", c.efficiency, g.efficiency),
-            ("ratio", c.ratio, g.ratio),
-            ("cr", c.cr, g.cr),
-            ("slip_in", c.slip_in, g.slip_in),
-            ("slip_out", c.slip_out, g.slip_out),
-        ];
-        let failing: Vec<&'static str> = gated
-            .iter()
-            .filter(|(n, cv, gv)| over(n, *cv, *gv))
-            .map(|(n, _, _)| *n)
-            .collect();
-        if !failing.is_empty() {
-            // Is the CPU itself this sensitive at the f32 path's noise level?
-            let mut ill = Vec::new();
-            for f in [1.0 - tol.noise_delta, 1.0 + tol.noise_delta] {
-                let op = OperatingPoint {
-                    input_torque: j.point.input_torque * f,
-                    ..j.point
-                };
-                let p = solve(d, &op, cfg);
-                let pv = [p.efficiency, p.ratio, p.cr, p.slip_in, p.slip_out];
-                for ((n, cv, _), v) in gated.iter().zip(pv) {
-                    if failing.contains(n) && (p.status != Status::Ok || over(n, *cv, v)) && !ill.contains(n)
-                    {
-                        ill.push(*n);
-                    }
-                }
-            }
-            // Massive slip (cr > MASSIVE_SLIP): the traction curve is flat near its maximum, so
-            // the f32 traction error (~4e-6 of capacity) moves the slip by far more than at
-            // normal slips, and the ratio (1 − s_in)(1 − s_out)·ratio_ideal amplifies it by
-            // 1/(1 − s). All gated outputs of such a point count as ill-conditioned.
-            if c.cr > MASSIVE_SLIP {
-                for n in &failing {
-                    if !ill.contains(n) {
-                        ill.push(n);
-                    }
-                }
-            }
-            if ill.len() == failing.len() {
-                ill_conditioned.push((i, ill));
-                continue;
-            }
-        }
-        let vals = [
-            (c.efficiency, g.efficiency),
-            (c.ratio, g.ratio),
-            (c.cr, g.cr),
-            (c.slip_in, g.slip_in),
-            (c.slip_out, g.slip_out),
-            (c.ratio_ideal, g.ratio_ideal),
-            (c.output_torque, g.output_torque),
-            (c.losses.total(), g.losses.total()),
-            (c.input.p0, g.input.p0),
-            (c.input.film_thickness, g.input.film_thickness),
-            (c.output.spin_pole_r, g.output.spin_pole_r),
-        ];
-        for (acc, (cv, gv)) in accs.iter_mut().zip(vals) {
-            acc.add(i, cv, gv);
+        st.agree += 1;
+        if c.status == Status::Ok {
+            st.both_ok.push(i);
         }
     }
-    let worst: Vec<Worst> = accs.into_iter().map(Acc::finish).collect();
-    let boundary = disagreements.iter().filter(|d| d.at_boundary).count();
-    let real = disagreements.len() - boundary;
+    st
+}
+
+/// Phase 2, for one point both backends solve `ok`: the gated outputs past their allowance,
+/// and whether every one of them is ill-conditioned at the f32 path's noise — the CPU's own
+/// output moves past the allowance under a `noise_delta` torque perturbation (or its status
+/// changes), or the point is in massive slip. `Some(outputs)` excludes the point from the
+/// worst-case gate.
+fn ill_conditioned(
+    compared: &[Compared],
+    design: &Design,
+    job: &Job,
+    c: &CavityResult,
+    g: &CavityResult,
+    cfg: &SolverConfig,
+    tol: &Tolerances,
+) -> Option<Vec<&'static str>> {
+    let failing: Vec<&Compared> = compared
+        .iter()
+        .filter(|k| k.allowance.exceeded((k.value)(c), (k.value)(g)))
+        .collect();
+    if failing.is_empty() {
+        return None;
+    }
+    let mut ill: Vec<&'static str> = Vec::new();
+    for f in [1.0 - tol.noise_delta, 1.0 + tol.noise_delta] {
+        let op = OperatingPoint {
+            input_torque: job.point.input_torque * f,
+            ..job.point
+        };
+        let p = solve(design, &op, cfg);
+        for k in &failing {
+            if (p.status != Status::Ok || k.allowance.exceeded((k.value)(c), (k.value)(&p)))
+                && !ill.contains(&k.output)
+            {
+                ill.push(k.output);
+            }
+        }
+    }
+    // Massive slip (cr > MASSIVE_SLIP): the traction curve is flat near its maximum, so the
+    // f32 traction error (~4e-6 of capacity) moves the slip by far more than at normal
+    // slips, and the ratio (1 − s_in)(1 − s_out)·ratio_ideal amplifies it by 1/(1 − s).
+    // All gated outputs of such a point count as ill-conditioned.
+    if c.cr > MASSIVE_SLIP {
+        for k in &failing {
+            if !ill.contains(&k.output) {
+                ill.push(k.output);
+            }
+        }
+    }
+    (ill.len() == failing.len()).then_some(ill)
+}
+
+/// Phase 4: why the comparison fails, one line per reason (empty: it passes).
+fn failures(
+    worst: &[Worst],
+    boundary: usize,
+    real: usize,
+    ill_conditioned: usize,
+    both_ok: usize,
+    points: usize,
+    tol: &Tolerances,
+) -> Vec<String> {
     let mut failures = Vec::new();
-    for w in &worst {
+    for w in worst {
         if let Some(o) = w.max_over_tolerance {
             if o > 1.0 {
                 failures.push(format!(
@@ -408,35 +477,65 @@ pub fn compare(
             "{real} status disagreements away from any status boundary"
         ));
     }
-    if (boundary as f64) > tol.boundary_fraction * cpu.len() as f64 {
+    if (boundary as f64) > tol.boundary_fraction * points as f64 {
         failures.push(format!(
-            "{boundary} boundary disagreements exceed {:.2}% of {} points",
+            "{boundary} boundary disagreements exceed {:.2}% of {points} points",
             100.0 * tol.boundary_fraction,
-            cpu.len()
         ));
     }
-    if (ill_conditioned.len() as f64) > tol.ill_conditioned_fraction * cpu.len() as f64 {
+    if (ill_conditioned as f64) > tol.ill_conditioned_fraction * points as f64 {
         failures.push(format!(
-            "{} ill-conditioned points exceed {:.2}% of {} points",
-            ill_conditioned.len(),
+            "{ill_conditioned} ill-conditioned points exceed {:.2}% of {points} points",
             100.0 * tol.ill_conditioned_fraction,
-            cpu.len()
         ));
     }
-    if both_ok == 0 && !cpu.is_empty() {
+    if both_ok == 0 && points > 0 {
         failures.push("no point solved ok on both backends: nothing was compared".into());
     }
+    failures
+}
+
+/// Compare the two backends' rows.
+pub fn compare(
+    designs: &[Design],
+    jobs: &[Job],
+    cpu: &[CavityResult],
+    gpu: &[CavityResult],
+    cfg: &SolverConfig,
+    tol: &Tolerances,
+) -> Report {
+    let st = statuses(designs, jobs, cpu, gpu, cfg, tol);
+    let compared = tol.compared();
+    // Phase 3: the worst deviation of every output over the well-conditioned both-ok points.
+    let mut accs: Vec<Acc> = compared.iter().copied().map(Acc::new).collect();
+    let mut ill = Vec::new();
+    for &i in &st.both_ok {
+        let j = &jobs[i];
+        let d = &designs[j.design as usize];
+        if let Some(outputs) = ill_conditioned(&compared, d, j, &cpu[i], &gpu[i], cfg, tol) {
+            ill.push((i, outputs));
+            continue;
+        }
+        for acc in &mut accs {
+            acc.add(i, &cpu[i], &gpu[i]);
+        }
+    }
+    let worst: Vec<Worst> = accs.into_iter().map(Acc::finish).collect();
+    let boundary = st.disagreements.iter().filter(|d| d.at_boundary).count();
+    let real = st.disagreements.len() - boundary;
+    let both_ok = st.both_ok.len();
+    let failures = failures(&worst, boundary, real, ill.len(), both_ok, cpu.len(), tol);
     Report {
         points: cpu.len(),
         tolerances: *tol,
-        cpu_status_counts: cpu_counts,
-        gpu_status_counts: gpu_counts,
+        cpu_status_counts: st.cpu_counts,
+        gpu_status_counts: st.gpu_counts,
         both_ok,
-        status_agree: agree,
+        status_agree: st.agree,
         boundary_disagreements: boundary,
         real_disagreements: real,
-        disagreements,
-        ill_conditioned,
+        disagreements: st.disagreements,
+        ill_conditioned: ill,
         worst,
         pass: failures.is_empty(),
         failures,

@@ -1,12 +1,12 @@
 //! `tcvt validate`: random points across the design space and operating range, solved on
 //! the CPU (f64) and the GPU (f32); worst deviation per output and status agreement.
-//! Exits non-zero past the tolerances (see `tcvt::gpu::validate::Tolerances`).
+//! Exits non-zero past the tolerances (see `tcvt::batch::validate::Tolerances`).
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::time::Instant;
+use tcvt::batch::validate::{compare, random_jobs, Tolerances};
 use tcvt::batch::{solve_cpu, BackendChoice, Solver};
-use tcvt::gpu::validate::{compare, random_jobs, Tolerances};
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {

@@ -1,28 +1,32 @@
-//! The f32 GPU path: wgpu context, one explicit bind-group layout shared by every kernel,
-//! chunked dispatch, and one function per kernel taking `&wgpu::Device, &wgpu::Queue`
-//! (tests inject their own device).
-//!
-//! Bindings of every kernel (shaders/shared/bindings.wgsl + the kernel's own file):
-//! 0 uniform `Params`, 1 storage `array<DesignGpu>`, 2 storage inputs, 3 storage
-//! `array<f32>` quadrature nodes, 4 storage read-write outputs.
+//! The f32 GPU path, a leaf of the crate (it knows designs and physics, never the batch,
+//! the sweeps or the vehicle): adapters and the backend policy ([`adapter`]), the kernel
+//! registry ([`shaders::KERNELS`]), one explicit bind-group layout shared by every kernel
+//! ([`bindings::BINDINGS`]), `Pod` mirrors of the WGSL structs ([`layout`]), chunked
+//! dispatch, and one function per kernel taking `&wgpu::Device, &wgpu::Queue` (tests inject
+//! their own device). The batch solver's GPU backend lives in `crate::batch`.
 //!
 //! A batch is split into chunks of at most [`GpuLimits::chunk_len`] items, so the device
 //! memory a call holds is bounded by the chunk (inputs, outputs, staging, the chunk's own
 //! design table), never by N.
 
+pub mod adapter;
+pub mod bindings;
 pub mod layout;
 pub mod shaders;
-pub mod validate;
 
-use crate::batch::Job;
-use crate::design::Design;
 use crate::physics::traction::Rule;
-use crate::physics::{CavityResult, SolverConfig};
-use layout::{
-    CavityOut, DesignGpu, GeometryOut, HertzIn, HertzOut, JobGpu, LubricantIn, LubricantOut, Params,
-    TractionIn, TractionOut,
+use crate::physics::SolverConfig;
+pub use adapter::{
+    adapters, auto_verdict, instance, instance_with, pick, pick_auto, AdapterSummary, AutoVerdict,
+    GpuContext, VALIDATED_BACKENDS,
 };
-pub use shaders::Kernel;
+use bindings::{Slot, BINDINGS};
+use layout::{
+    CavityOut, DesignGpu, DesignIndexed, GeometryOut, HertzIn, HertzOut, JobGpu, LubricantIn, LubricantOut,
+    Params, TractionIn, TractionOut, WgslType,
+};
+pub use shaders::{Kernel, KernelSpec, KERNELS};
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 /// Workgroup size of every kernel (`@workgroup_size(64)`).
@@ -54,135 +58,14 @@ pub enum GpuError {
     Readback(String),
     #[error("{0}")]
     TooLarge(String),
-    #[error("job {index} names design {design}, but there are {designs} designs")]
+    #[error("input {index} names design {design}, but the dispatch binds {designs} designs")]
     BadDesignIndex {
         index: usize,
         design: u32,
         designs: usize,
     },
-}
-
-/// What `tcvt info` prints about an adapter.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct AdapterSummary {
-    pub name: String,
-    pub backend: String,
-    pub device_type: String,
-    pub driver: String,
-    pub driver_info: String,
-    pub max_storage_buffer_binding_size: u64,
-    pub max_buffer_size: u64,
-    pub max_compute_workgroups_per_dimension: u32,
-    pub max_compute_invocations_per_workgroup: u32,
-    pub shader_f64: bool,
-}
-
-impl AdapterSummary {
-    pub fn of(adapter: &wgpu::Adapter) -> AdapterSummary {
-        let info = adapter.get_info();
-        let limits = adapter.limits();
-        AdapterSummary {
-            name: info.name.clone(),
-            backend: format!("{:?}", info.backend),
-            device_type: format!("{:?}", info.device_type),
-            driver: info.driver.clone(),
-            driver_info: info.driver_info.clone(),
-            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
-            max_buffer_size: limits.max_buffer_size,
-            max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
-            max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
-            shader_f64: adapter.features().contains(wgpu::Features::SHADER_F64),
-        }
-    }
-}
-
-/// A wgpu instance over `backends`, without a display.
-pub fn instance_with(backends: wgpu::Backends) -> wgpu::Instance {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = backends;
-    wgpu::Instance::new(desc)
-}
-
-/// A wgpu instance over every backend this build has (what `tcvt info` lists).
-pub fn instance() -> wgpu::Instance {
-    instance_with(wgpu::Backends::all())
-}
-
-/// Every adapter an instance sees.
-pub fn adapters(instance: &wgpu::Instance) -> Vec<wgpu::Adapter> {
-    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
-}
-
-/// Preference order: a real GPU (discrete, integrated, virtual) on a native backend first,
-/// a software adapter (lavapipe, llvmpipe) last but still accepted. Lower is better.
-fn rank(a: &wgpu::Adapter) -> (u32, u32) {
-    let info = a.get_info();
-    let kind = match info.device_type {
-        wgpu::DeviceType::DiscreteGpu => 0,
-        wgpu::DeviceType::IntegratedGpu => 1,
-        wgpu::DeviceType::VirtualGpu => 2,
-        wgpu::DeviceType::Other => 3,
-        wgpu::DeviceType::Cpu => 4,
-    };
-    let backend = match info.backend {
-        wgpu::Backend::Vulkan | wgpu::Backend::Metal | wgpu::Backend::Dx12 => 0,
-        _ => 1,
-    };
-    (kind, backend)
-}
-
-/// The index into `adapters` that `--backend auto` picks, if any.
-pub fn pick(adapters: &[wgpu::Adapter]) -> Option<usize> {
-    (0..adapters.len()).min_by_key(|&i| rank(&adapters[i]))
-}
-
-/// A device and queue on the chosen adapter, requested with the adapter's own limits.
-#[derive(Debug)]
-pub struct GpuContext {
-    pub adapter: wgpu::Adapter,
-    pub device: wgpu::Device,
-    pub queue: wgpu::Queue,
-    pub summary: AdapterSummary,
-}
-
-impl GpuContext {
-    /// Pick the best adapter ([`pick`]) and open a device on it. The native backends
-    /// (Vulkan, Metal, DX12) are asked first; GL only when they have no adapter.
-    pub fn new() -> Result<GpuContext, GpuError> {
-        let mut all = adapters(&instance_with(wgpu::Backends::PRIMARY));
-        if all.is_empty() {
-            all = adapters(&instance_with(wgpu::Backends::SECONDARY));
-        }
-        let Some(i) = pick(&all) else {
-            return Err(GpuError::NoAdapter(
-                "no adapter on any backend; install a Vulkan driver, e.g. mesa-vulkan-drivers".into(),
-            ));
-        };
-        let adapter = all.swap_remove(i);
-        GpuContext::on(adapter)
-    }
-
-    /// Open a device on `adapter` with the adapter's limits.
-    pub fn on(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
-        let summary = AdapterSummary::of(&adapter);
-        let desc = wgpu::DeviceDescriptor {
-            label: Some("tcvt"),
-            required_features: wgpu::Features::empty(),
-            required_limits: adapter.limits(),
-            ..Default::default()
-        };
-        let (device, queue) =
-            pollster::block_on(adapter.request_device(&desc)).map_err(|source| GpuError::RequestDevice {
-                adapter: summary.name.clone(),
-                source,
-            })?;
-        Ok(GpuContext {
-            adapter,
-            device,
-            queue,
-            summary,
-        })
-    }
+    #[error("result row {index}: unknown status code {code} (a corrupt read-back)")]
+    BadStatus { index: usize, code: u32 },
 }
 
 /// Chunk sizing from the device's limits.
@@ -210,46 +93,9 @@ impl GpuLimits {
     }
 }
 
-fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-/// The one explicit bind-group layout of every kernel.
-pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("tcvt kernel bindings"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
-                },
-                count: None,
-            },
-            storage_entry(1, true),
-            storage_entry(2, true),
-            storage_entry(3, true),
-            storage_entry(4, false),
-            storage_entry(5, false),
-            storage_entry(6, false),
-        ],
-    })
-}
-
-/// A compiled kernel with its layout. Multi-pass kernels (the cavity solve) also carry
-/// their `init_main` / `step_main` pipelines and the byte size of one job's state.
+/// A compiled kernel with its layout: the pipeline of its registry `entry` and, for a
+/// multi-pass kernel (the cavity solve), the `init` / `step` pipelines and the byte size of
+/// one job's state.
 #[derive(Debug)]
 pub struct KernelPipeline {
     pub kernel: Kernel,
@@ -263,7 +109,7 @@ pub struct KernelPipeline {
 pub struct Passes {
     pub init: wgpu::ComputePipeline,
     pub step: wgpu::ComputePipeline,
-    /// Size of the WGSL `CavityState` (naga's layout) [bytes].
+    /// Size of the WGSL state struct (naga's layout) [bytes].
     pub state_bytes: usize,
 }
 
@@ -285,23 +131,25 @@ pub fn wgsl_struct_size(kernel: Kernel, name: &str) -> Result<usize, GpuError> {
 }
 
 impl KernelPipeline {
-    /// Compile `kernel` on `device`; validation errors come back as [`GpuError::Pipeline`].
+    /// Compile `kernel` on `device` from its registry row; validation errors come back as
+    /// [`GpuError::Pipeline`].
     pub fn new(device: &wgpu::Device, kernel: Kernel) -> Result<KernelPipeline, GpuError> {
+        let spec = kernel.spec();
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let source = kernel.source();
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(kernel.name()),
+            label: Some(spec.name),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        let layout = bind_group_layout(device);
+        let layout = bindings::bind_group_layout(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(kernel.name()),
+            label: Some(spec.name),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
         let make = |entry: &str| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(kernel.name()),
+                label: Some(spec.name),
                 layout: Some(&pipeline_layout),
                 module: &module,
                 entry_point: Some(entry),
@@ -309,19 +157,18 @@ impl KernelPipeline {
                 cache: None,
             })
         };
-        let pipeline = make("main");
-        let passes = if kernel == Kernel::Cavity {
-            Some(Passes {
-                init: make("init_main"),
-                step: make("step_main"),
-                state_bytes: wgsl_struct_size(kernel, "CavityState")?,
-            })
-        } else {
-            None
+        let pipeline = make(spec.entry);
+        let passes = match &spec.passes {
+            Some(p) => Some(Passes {
+                init: make(p.init),
+                step: make(p.step),
+                state_bytes: wgsl_struct_size(kernel, p.state)?,
+            }),
+            None => None,
         };
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(GpuError::Pipeline {
-                kernel: kernel.name(),
+                kernel: spec.name,
                 message: e.to_string(),
             });
         }
@@ -370,103 +217,173 @@ fn buffer(device: &wgpu::Device, label: &str, size: u64, usage: wgpu::BufferUsag
     })
 }
 
-/// Device buffers of one chunk, reused across the chunks of a call.
-struct ChunkBuffers {
+/// Byte sizes of one chunk's buffers.
+struct ChunkSizes {
+    designs: u64,
+    inputs: u64,
+    rule: u64,
+    outputs: u64,
+    state: u64,
+}
+
+/// The buffers of one chunk that the kernels bind, one per [`Slot`].
+struct Bound {
     params: wgpu::Buffer,
     designs: wgpu::Buffer,
     inputs: wgpu::Buffer,
     rule: wgpu::Buffer,
     outputs: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    state: wgpu::Buffer,
     active: wgpu::Buffer,
+}
+
+impl Bound {
+    fn get(&self, slot: Slot) -> &wgpu::Buffer {
+        match slot {
+            Slot::Params => &self.params,
+            Slot::Designs => &self.designs,
+            Slot::Inputs => &self.inputs,
+            Slot::Rule => &self.rule,
+            Slot::Outputs => &self.outputs,
+            Slot::State => &self.state,
+            Slot::Running => &self.active,
+        }
+    }
+}
+
+/// Device buffers of one chunk, reused across the chunks of a call: the bound ones, their
+/// bind group (built from [`BINDINGS`]) and the two staging buffers of the read-backs.
+struct ChunkBuffers {
+    bound: Bound,
+    staging: wgpu::Buffer,
     active_staging: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
 
 impl ChunkBuffers {
-    fn new(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        design_bytes: u64,
-        input_bytes: u64,
-        rule_bytes: u64,
-        output_bytes: u64,
-        state_bytes: u64,
-    ) -> ChunkBuffers {
+    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, size: ChunkSizes) -> ChunkBuffers {
         use wgpu::BufferUsages as U;
-        let params = buffer(
-            device,
-            "params",
-            std::mem::size_of::<Params>() as u64,
-            U::UNIFORM | U::COPY_DST,
-        );
-        let designs = buffer(device, "designs", design_bytes, U::STORAGE | U::COPY_DST);
-        let inputs = buffer(device, "inputs", input_bytes, U::STORAGE | U::COPY_DST);
-        let rule = buffer(device, "rule nodes", rule_bytes, U::STORAGE | U::COPY_DST);
-        let outputs = buffer(device, "outputs", output_bytes, U::STORAGE | U::COPY_SRC);
-        let staging = buffer(device, "staging", output_bytes, U::MAP_READ | U::COPY_DST);
-        let state = buffer(device, "solver state", state_bytes, U::STORAGE);
-        let active = buffer(device, "active count", 16, U::STORAGE | U::COPY_DST | U::COPY_SRC);
-        let active_staging = buffer(device, "active staging", 16, U::MAP_READ | U::COPY_DST);
+        let bound = Bound {
+            params: buffer(
+                device,
+                "params",
+                std::mem::size_of::<Params>() as u64,
+                U::UNIFORM | U::COPY_DST,
+            ),
+            designs: buffer(device, "designs", size.designs, U::STORAGE | U::COPY_DST),
+            inputs: buffer(device, "inputs", size.inputs, U::STORAGE | U::COPY_DST),
+            rule: buffer(device, "rule nodes", size.rule, U::STORAGE | U::COPY_DST),
+            outputs: buffer(device, "outputs", size.outputs, U::STORAGE | U::COPY_SRC),
+            state: buffer(device, "solver state", size.state, U::STORAGE),
+            active: buffer(device, "active count", 16, U::STORAGE | U::COPY_DST | U::COPY_SRC),
+        };
+        let entries: Vec<wgpu::BindGroupEntry> = BINDINGS
+            .iter()
+            .map(|b| wgpu::BindGroupEntry {
+                binding: b.binding,
+                resource: bound.get(b.slot).as_entire_binding(),
+            })
+            .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("tcvt chunk"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: designs.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: inputs.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: rule.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: outputs.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: state.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: active.as_entire_binding(),
-                },
-            ],
+            entries: &entries,
         });
         ChunkBuffers {
-            params,
-            designs,
-            inputs,
-            rule,
-            outputs,
-            staging,
-            active,
-            active_staging,
+            staging: buffer(device, "staging", size.outputs, U::MAP_READ | U::COPY_DST),
+            active_staging: buffer(device, "active staging", 16, U::MAP_READ | U::COPY_DST),
+            bound,
             bind_group,
         }
     }
 }
 
-/// Run `kp` over `inputs` in chunks. `chunk_designs` gives, for a chunk of inputs, the
-/// design table that chunk binds and the inputs rewritten to index into it.
-fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
+/// A dispatch's design table and how its chunks bind it.
+#[derive(Debug, Clone, Copy)]
+enum Table<'a> {
+    /// The whole table for every chunk (small tables: the per-kernel tests).
+    Whole(&'a [DesignGpu]),
+    /// Each chunk binds only the designs its inputs name, re-indexed: memory bounded by the
+    /// chunk for any mix of designs.
+    PerChunk(&'a [DesignGpu]),
+}
+
+impl<'a> Table<'a> {
+    fn designs(self) -> &'a [DesignGpu] {
+        match self {
+            Table::Whole(d) | Table::PerChunk(d) => d,
+        }
+    }
+}
+
+/// The one check of the GPU path that every input's design index lies in the table.
+fn check_design_indices<I: DesignIndexed>(inputs: &[I], designs: usize) -> Result<(), GpuError> {
+    for (index, j) in inputs.iter().enumerate() {
+        if let Some(design) = j.design_index() {
+            if design as usize >= designs {
+                return Err(GpuError::BadDesignIndex {
+                    index,
+                    design,
+                    designs,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The design table one chunk binds and its inputs indexing into it.
+fn chunk_table<'a, I: DesignIndexed>(
+    table: Table<'a>,
+    part: &'a [I],
+) -> (Cow<'a, [DesignGpu]>, Cow<'a, [I]>) {
+    match table {
+        Table::Whole(designs) => (Cow::Borrowed(designs), Cow::Borrowed(part)),
+        Table::PerChunk(designs) => {
+            let mut index: HashMap<u32, u32> = HashMap::new();
+            let mut local_table = Vec::new();
+            let mut out = Vec::with_capacity(part.len());
+            for j in part {
+                let Some(d) = j.design_index() else {
+                    out.push(*j);
+                    continue;
+                };
+                let local = *index.entry(d).or_insert_with(|| {
+                    local_table.push(designs[d as usize]);
+                    (local_table.len() - 1) as u32
+                });
+                out.push(j.with_design_index(local));
+            }
+            (Cow::Owned(local_table), Cow::Owned(out))
+        }
+    }
+}
+
+/// Run `kp` over `inputs` in chunks, binding the design table as `table` says. The input and
+/// output types must be the kernel's registry types.
+fn dispatch<I: WgslType + DesignIndexed, O: WgslType>(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     kp: &KernelPipeline,
     base: Params,
     rule: &[f32],
+    table: Table,
     inputs: &[I],
-    mut chunk_designs: impl FnMut(&[I]) -> ChunkTable<I>,
 ) -> Result<Vec<O>, GpuError> {
+    let spec = kp.kernel.spec();
+    if I::WGSL_NAME != spec.input || O::WGSL_NAME != spec.output {
+        return Err(GpuError::Pipeline {
+            kernel: spec.name,
+            message: format!(
+                "host buffers {} -> {} but the registry says {} -> {}",
+                I::WGSL_NAME,
+                O::WGSL_NAME,
+                spec.input,
+                spec.output
+            ),
+        });
+    }
+    check_design_indices(inputs, table.designs().len())?;
     let limits = GpuLimits::of(device);
     let state_bytes = kp.passes.as_ref().map_or(0, |p| p.state_bytes);
     let item = std::mem::size_of::<I>()
@@ -494,8 +411,8 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
     let mut designs_cap = 0usize;
     let mut bufs: Option<ChunkBuffers> = None;
     for part in inputs.chunks(chunk) {
-        let (designs, part_inputs) = chunk_designs(part)?;
-        let design_bytes = std::mem::size_of_val(designs.as_slice()) as u64;
+        let (designs, part_inputs) = chunk_table(table, part);
+        let design_bytes = std::mem::size_of_val(designs.as_ref()) as u64;
         if design_bytes > limits.max_storage_buffer_binding_size {
             return Err(GpuError::TooLarge(format!(
                 "a chunk binds {} designs ({design_bytes} bytes), over the adapter's storage binding limit",
@@ -509,13 +426,15 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
             let b = ChunkBuffers::new(
                 device,
                 &kp.layout,
-                (designs_cap * std::mem::size_of::<DesignGpu>()) as u64,
-                (n_first * std::mem::size_of::<I>()) as u64,
-                rule_bytes,
-                (n_first * std::mem::size_of::<O>()) as u64,
-                (n_first * state_bytes) as u64,
+                ChunkSizes {
+                    designs: (designs_cap * std::mem::size_of::<DesignGpu>()) as u64,
+                    inputs: (n_first * std::mem::size_of::<I>()) as u64,
+                    rule: rule_bytes,
+                    outputs: (n_first * std::mem::size_of::<O>()) as u64,
+                    state: (n_first * state_bytes) as u64,
+                },
             );
-            queue.write_buffer(&b.rule, 0, bytemuck::cast_slice(rule));
+            queue.write_buffer(&b.bound.rule, 0, bytemuck::cast_slice(rule));
             bufs = Some(b);
         }
         let Some(bufs) = bufs.as_ref() else {
@@ -526,29 +445,29 @@ fn dispatch<I: bytemuck::Pod, O: bytemuck::Pod>(
             count: n as u32,
             ..base
         };
-        queue.write_buffer(&bufs.params, 0, bytemuck::bytes_of(&p));
+        queue.write_buffer(&bufs.bound.params, 0, bytemuck::bytes_of(&p));
         if !designs.is_empty() {
-            queue.write_buffer(&bufs.designs, 0, bytemuck::cast_slice(&designs));
+            queue.write_buffer(&bufs.bound.designs, 0, bytemuck::cast_slice(designs.as_ref()));
         }
-        queue.write_buffer(&bufs.inputs, 0, bytemuck::cast_slice(&part_inputs));
+        queue.write_buffer(&bufs.bound.inputs, 0, bytemuck::cast_slice(part_inputs.as_ref()));
         let out_bytes = (n * std::mem::size_of::<O>()) as u64;
         let groups = (n as u32).div_ceil(WORKGROUP_SIZE);
         if let Some(passes) = &kp.passes {
             run_passes(device, queue, bufs, passes, groups, base.max_iter)?;
         }
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some(kp.kernel.name()),
+            label: Some(spec.name),
         });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some(kp.kernel.name()),
+                label: Some(spec.name),
                 timestamp_writes: None,
             });
             pass.set_pipeline(&kp.pipeline);
-            pass.set_bind_group(0, &bufs.bind_group, &[]);
+            pass.set_bind_group(bindings::GROUP, &bufs.bind_group, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
         }
-        enc.copy_buffer_to_buffer(&bufs.outputs, 0, &bufs.staging, 0, out_bytes);
+        enc.copy_buffer_to_buffer(&bufs.bound.outputs, 0, &bufs.staging, 0, out_bytes);
         queue.submit(Some(enc.finish()));
         read_back(device, &bufs.staging, out_bytes, |bytes| {
             out.extend_from_slice(bytemuck::cast_slice::<u8, O>(bytes))
@@ -588,8 +507,8 @@ fn read_back(
 /// Steps per submit of a multi-pass kernel before the host reads the running count back.
 pub const STEPS_PER_SUBMIT: u32 = 8;
 
-/// `init_main` once, then `step_main` in groups of [`STEPS_PER_SUBMIT`] until no job of the
-/// chunk is running (or the evaluation cap of the search is reached).
+/// `init` once, then `step` in groups of [`STEPS_PER_SUBMIT`] until no job of the chunk is
+/// running (or the evaluation cap of the search is reached).
 fn run_passes(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -604,7 +523,7 @@ fn run_passes(
             timestamp_writes: None,
         });
         pass.set_pipeline(p);
-        pass.set_bind_group(0, &bufs.bind_group, &[]);
+        pass.set_bind_group(bindings::GROUP, &bufs.bind_group, &[]);
         pass.dispatch_workgroups(groups, 1, 1);
     };
     let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("init") });
@@ -613,12 +532,12 @@ fn run_passes(
     // The shader stops a search after 2·(max_iter + 80) evaluations; one more group ends it.
     let max_groups = (2 * (max_iter + 80)).div_ceil(STEPS_PER_SUBMIT) + 1;
     for _ in 0..max_groups {
-        queue.write_buffer(&bufs.active, 0, &[0u8; 16]);
+        queue.write_buffer(&bufs.bound.active, 0, &[0u8; 16]);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
         for _ in 0..STEPS_PER_SUBMIT {
             one(&mut enc, &passes.step);
         }
-        enc.copy_buffer_to_buffer(&bufs.active, 0, &bufs.active_staging, 0, 16);
+        enc.copy_buffer_to_buffer(&bufs.bound.active, 0, &bufs.active_staging, 0, 16);
         queue.submit(Some(enc.finish()));
         let mut running = 0u32;
         read_back(device, &bufs.active_staging, 16, |b| {
@@ -631,27 +550,6 @@ fn run_passes(
     Ok(())
 }
 
-/// A chunk's design table and its inputs re-indexed into it.
-type ChunkTable<I> = Result<(Vec<DesignGpu>, Vec<I>), GpuError>;
-
-/// Bind the whole design table for every chunk (small tables: the per-kernel tests).
-fn whole_table<I: Copy>(designs: &[DesignGpu]) -> impl FnMut(&[I]) -> ChunkTable<I> + '_ {
-    move |part: &[I]| Ok((designs.to_vec(), part.to_vec()))
-}
-
-fn check_design_indices(jobs: &[JobGpu], designs: usize) -> Result<(), GpuError> {
-    for (index, j) in jobs.iter().enumerate() {
-        if j.design as usize >= designs {
-            return Err(GpuError::BadDesignIndex {
-                index,
-                design: j.design,
-                designs,
-            });
-        }
-    }
-    Ok(())
-}
-
 /// Kernel `geometry`: cavity geometry of each job.
 pub fn geometry(
     device: &wgpu::Device,
@@ -659,10 +557,9 @@ pub fn geometry(
     designs: &[DesignGpu],
     jobs: &[JobGpu],
 ) -> Result<Vec<GeometryOut>, GpuError> {
-    check_design_indices(jobs, designs.len())?;
     let kp = KernelPipeline::new(device, Kernel::Geometry)?;
     let base = params(&SolverConfig::default());
-    dispatch(device, queue, &kp, base, &[0.0], jobs, whole_table(designs))
+    dispatch(device, queue, &kp, base, &[0.0], Table::Whole(designs), jobs)
 }
 
 /// Kernel `hertz`: exact Hertz contact of each input.
@@ -673,8 +570,7 @@ pub fn hertz(
 ) -> Result<Vec<HertzOut>, GpuError> {
     let kp = KernelPipeline::new(device, Kernel::Hertz)?;
     let base = params(&SolverConfig::default());
-    let none: &[DesignGpu] = &[];
-    dispatch(device, queue, &kp, base, &[0.0], inputs, whole_table(none))
+    dispatch(device, queue, &kp, base, &[0.0], Table::Whole(&[]), inputs)
 }
 
 /// Kernel `lubricant`: Roelands, τ_L, τ and film thickness of each input.
@@ -686,7 +582,7 @@ pub fn lubricant(
 ) -> Result<Vec<LubricantOut>, GpuError> {
     let kp = KernelPipeline::new(device, Kernel::Lubricant)?;
     let base = params(&SolverConfig::default());
-    dispatch(device, queue, &kp, base, &[0.0], inputs, whole_table(designs))
+    dispatch(device, queue, &kp, base, &[0.0], Table::Whole(designs), inputs)
 }
 
 /// Kernel `traction`: one Eq. 17 integral per input with `rule`.
@@ -714,19 +610,20 @@ pub fn traction_with(
         rule: rule.clone(),
         ..Default::default()
     };
+    let nodes = rule_nodes(rule);
     dispatch(
         device,
         queue,
         kp,
         params(&cfg),
-        &rule_nodes(rule),
+        &nodes,
+        Table::Whole(designs),
         inputs,
-        whole_table(designs),
     )
 }
 
-/// Kernel `cavity`: the full solve of each job, raw f32 rows. Each chunk binds only the
-/// designs its jobs use (remapped), so memory is bounded by the chunk for any mix of designs.
+/// Kernel `cavity`: the full solve of each job, raw f32 rows (widen them with
+/// [`layout::widen_rows`]). Each chunk binds only the designs its jobs use.
 pub fn cavity(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -735,28 +632,15 @@ pub fn cavity(
     jobs: &[JobGpu],
     cfg: &SolverConfig,
 ) -> Result<Vec<CavityOut>, GpuError> {
-    check_design_indices(jobs, designs.len())?;
-    let remap = |part: &[JobGpu]| -> ChunkTable<JobGpu> {
-        let mut index: HashMap<u32, u32> = HashMap::new();
-        let mut table = Vec::new();
-        let mut out = Vec::with_capacity(part.len());
-        for j in part {
-            let local = *index.entry(j.design).or_insert_with(|| {
-                table.push(designs[j.design as usize]);
-                (table.len() - 1) as u32
-            });
-            out.push(JobGpu { design: local, ..*j });
-        }
-        Ok((table, out))
-    };
+    let nodes = rule_nodes(&cfg.rule);
     dispatch(
         device,
         queue,
         kp,
         params(cfg),
-        &rule_nodes(&cfg.rule),
+        &nodes,
+        Table::PerChunk(designs),
         jobs,
-        remap,
     )
 }
 
@@ -772,48 +656,6 @@ pub fn roofline(
     n: usize,
 ) -> Result<Vec<f32>, GpuError> {
     let inputs: Vec<f32> = (0..n).map(|i| (i % 97) as f32 * 0.01).collect();
-    let none: &[DesignGpu] = &[];
-    dispatch(
-        device,
-        queue,
-        kp,
-        params(&SolverConfig::default()),
-        &[0.0],
-        &inputs,
-        whole_table(none),
-    )
-}
-
-/// The batch solver's GPU backend: a device plus the compiled cavity kernel.
-#[derive(Debug)]
-pub struct GpuSolver {
-    pub ctx: GpuContext,
-    pub cavity: KernelPipeline,
-}
-
-impl GpuSolver {
-    pub fn new(ctx: GpuContext) -> Result<GpuSolver, GpuError> {
-        let cavity = KernelPipeline::new(&ctx.device, Kernel::Cavity)?;
-        Ok(GpuSolver { ctx, cavity })
-    }
-
-    /// Solve every job; rows widened to f64, in job order.
-    pub fn solve(
-        &self,
-        designs: &[Design],
-        jobs: &[Job],
-        cfg: &SolverConfig,
-    ) -> Result<Vec<CavityResult>, GpuError> {
-        let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
-        let gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
-        let raw = cavity(
-            &self.ctx.device,
-            &self.ctx.queue,
-            &self.cavity,
-            &table,
-            &gjobs,
-            cfg,
-        )?;
-        Ok(raw.iter().map(CavityOut::widen).collect())
-    }
+    let base = params(&SolverConfig::default());
+    dispatch(device, queue, kp, base, &[0.0], Table::Whole(&[]), &inputs)
 }
