@@ -1,36 +1,24 @@
 //! The f32 GPU path against the f64 CPU reference, kernel by kernel and for the full solve.
 //!
 //! Without an adapter these tests print a loud SKIPPED line and return, unless
-//! TCVT_REQUIRE_GPU=1 (CI, with lavapipe installed), where they fail.
+//! TCVT_REQUIRE_GPU=1 (CI, with lavapipe installed), where they fail (tests/common/gpu.rs).
 //! On failure each test writes both backends' outputs to `test-output/` (git-ignored).
 
+mod common;
+
+use common::gpu::context_or_skip as context;
 use std::fmt::Debug;
 use std::path::PathBuf;
 use tcvt::batch::solve_cpu;
+use tcvt::batch::validate::{compare, random_jobs, Tolerances};
+use tcvt::batch::GpuSolver;
 use tcvt::design::Design;
 use tcvt::gpu::layout::{DesignGpu, HertzIn, JobGpu, LubricantIn, TractionIn};
-use tcvt::gpu::validate::{compare, random_jobs, Tolerances};
-use tcvt::gpu::{GpuContext, GpuSolver};
 use tcvt::physics::contact::{equivalent_modulus, hertz};
 use tcvt::physics::geometry::{cavity_geometry, Attitude};
 use tcvt::physics::lubricant::{film_thickness, limiting_shear_stress, ln_viscosity, shear_stress};
 use tcvt::physics::traction::{classify, traction, traction_capacity, ContactState, RuleKind};
 use tcvt::physics::{solve, OperatingPoint, SolverConfig, Status};
-
-fn context(test: &str) -> Option<GpuContext> {
-    match GpuContext::new() {
-        Ok(c) => Some(c),
-        Err(e) => {
-            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("{test}: TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!(
-                "\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n"
-            );
-            None
-        }
-    }
-}
 
 /// Write both outputs for inspection and return the path.
 fn dump(name: &str, cpu: &impl Debug, gpu: &impl Debug) -> PathBuf {

@@ -1,22 +1,16 @@
 //! A launch on the GPU backend gives the CPU's results within the GPU tolerances.
-//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1.
+//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1 (tests/common/gpu.rs).
+
+mod common;
 
 use tcvt::batch::Solver;
-use tcvt::gpu::GpuContext;
 use tcvt::vehicle::launch::{run_launches, LaunchCase};
 use tcvt::vehicle::Placement;
 
 #[test]
 fn paper_launches_agree_on_cpu_and_gpu() {
-    let ctx = match GpuContext::new() {
-        Ok(c) => c,
-        Err(e) => {
-            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("\n*** SKIPPED paper_launches_agree_on_cpu_and_gpu: no GPU adapter ({e}) ***\n");
-            return;
-        }
+    let Some(ctx) = common::gpu::context_or_skip("paper_launches_agree_on_cpu_and_gpu") else {
+        return;
     };
     let gpu = Solver::gpu(ctx).expect("GPU solver");
     let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]

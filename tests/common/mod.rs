@@ -2,6 +2,8 @@
 //! the parquet crate, and compare tables exactly (f64 by bits, so NaN = NaN).
 #![allow(dead_code)]
 
+pub mod gpu;
+
 use arrow::array::{Array, AsArray};
 use arrow::datatypes::{DataType, Float64Type, UInt32Type, UInt64Type};
 use arrow::record_batch::RecordBatch;
