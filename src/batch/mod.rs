@@ -23,13 +23,16 @@ use rayon::prelude::*;
 
 /// Smallest batch `--backend auto` sends to a GPU; smaller ones are solved on the CPU.
 ///
-/// Measured on lavapipe (the only adapter lent so far), where the time of a GPU batch is
-/// about flat below a few hundred jobs (the multi-pass solve's submits and read-backs, not
-/// the jobs, cost the time) and the CPU path's grows linearly: `cargo bench --bench gpu`,
-/// group `crossover`, gives the batch size where the two meet (docs/gpu.md has the
-/// figures). A real GPU dispatches faster but also solves more per dispatch: the crossover
-/// is re-measured by `scripts/gpu-check.sh` there. [`GPU_MIN_BATCH_ENV`] overrides it.
-pub const GPU_MIN_BATCH: usize = 64;
+/// A GPU batch pays a fixed cost (init pass, a submit and a read-back per 8 steps, the
+/// row read-back) that a batch of one or two solves does not earn back. Measured with
+/// `tcvt info --crossover` on lavapipe, the only adapter lent so far (2-core Xeon shared
+/// with other builds, three runs): the GPU took 2.5-2.8× the CPU's time (all threads) for
+/// 1 job, 1.5-1.8× for 2, 0.65-0.94× for 4, 0.11-0.55× for 8 and below 0.45× for every
+/// larger batch up to 1024; so the GPU is faster from 4 jobs on. A real GPU has a smaller
+/// fixed cost and a faster CPU beside it: `scripts/gpu-check.sh` re-measures it there
+/// (`crossover`), and so should any change to the CPU solver's speed.
+/// [`GPU_MIN_BATCH_ENV`] overrides it.
+pub const GPU_MIN_BATCH: usize = 4;
 
 /// Environment variable that overrides [`GPU_MIN_BATCH`] (a whole number of jobs, ≥ 0).
 pub const GPU_MIN_BATCH_ENV: &str = "TCVT_GPU_MIN_BATCH";
