@@ -1,9 +1,11 @@
 //! Criterion group for the GPU path: traction integrals and cavity solves on the adapter
-//! `--backend auto` would pick. Without an adapter it prints a SKIPPED line and measures
-//! nothing (the lead's CPU groups live in benches/main.rs).
+//! `--backend gpu` takes (any adapter, lavapipe included), and cavity solves by batch size
+//! on both backends (the small-batch rule, `tcvt::batch::GPU_MIN_BATCH`; `tcvt info
+//! --crossover` measures the same without criterion). Without an adapter it prints a SKIPPED
+//! line and measures nothing (the CPU groups live in benches/main.rs).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use tcvt::batch::{Job, Solver};
+use tcvt::batch::{solve_cpu, Job, Solver};
 use tcvt::design::Design;
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline};
@@ -74,6 +76,21 @@ fn gpu(c: &mut Criterion) {
     let designs = [design];
     g.throughput(Throughput::Elements(js.len() as u64));
     g.bench_function("cavity solves", |b| b.iter(|| solver.solve(&designs, &js)));
+    g.finish();
+
+    let mut g = c.benchmark_group(format!("crossover [{name}]"));
+    g.sample_size(10);
+    let cfg = solver.config().clone();
+    for n in [1usize, 4, 16, 64, 256] {
+        let js = jobs(n);
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("cpu all threads, {n} jobs"), |b| {
+            b.iter(|| solve_cpu(&designs, &js, &cfg))
+        });
+        g.bench_function(format!("gpu, {n} jobs"), |b| {
+            b.iter(|| solver.solve(&designs, &js))
+        });
+    }
     g.finish();
 }
 
