@@ -353,6 +353,16 @@ impl Acc {
     }
 }
 
+/// What a comparison reads: both backends' rows of the same jobs.
+struct Inputs<'a> {
+    designs: &'a [Design],
+    jobs: &'a [Job],
+    cpu: &'a [CavityResult],
+    gpu: &'a [CavityResult],
+    cfg: &'a SolverConfig,
+    tol: &'a Tolerances,
+}
+
 /// Phase 1: status histograms, agreements, and every disagreement with whether the CPU's
 /// own status changes nearby.
 struct Statuses {
@@ -364,14 +374,7 @@ struct Statuses {
     disagreements: Vec<Disagreement>,
 }
 
-fn statuses(
-    designs: &[Design],
-    jobs: &[Job],
-    cpu: &[CavityResult],
-    gpu: &[CavityResult],
-    cfg: &SolverConfig,
-    tol: &Tolerances,
-) -> Statuses {
+fn statuses(inp: &Inputs) -> Statuses {
     let mut st = Statuses {
         cpu_counts: [0; 5],
         gpu_counts: [0; 5],
@@ -379,17 +382,17 @@ fn statuses(
         both_ok: Vec::new(),
         disagreements: Vec::new(),
     };
-    for (i, (c, g)) in cpu.iter().zip(gpu).enumerate() {
+    for (i, (c, g)) in inp.cpu.iter().zip(inp.gpu).enumerate() {
         st.cpu_counts[status_index(c.status)] += 1;
         st.gpu_counts[status_index(g.status)] += 1;
         if c.status != g.status {
-            let j = &jobs[i];
-            let d = &designs[j.design as usize];
+            let j = &inp.jobs[i];
+            let d = &inp.designs[j.design as usize];
             st.disagreements.push(Disagreement {
                 index: i,
                 cpu: c.status,
                 gpu: g.status,
-                at_boundary: at_boundary(d, &j.point, cfg, tol.boundary_delta, c.status),
+                at_boundary: at_boundary(d, &j.point, inp.cfg, inp.tol.boundary_delta, c.status),
             });
             continue;
         }
@@ -401,20 +404,13 @@ fn statuses(
     st
 }
 
-/// Phase 2, for one point both backends solve `ok`: the gated outputs past their allowance,
-/// and whether every one of them is ill-conditioned at the f32 path's noise — the CPU's own
-/// output moves past the allowance under a `noise_delta` torque perturbation (or its status
-/// changes), or the point is in massive slip. `Some(outputs)` excludes the point from the
-/// worst-case gate.
-fn ill_conditioned(
-    compared: &[Compared],
-    design: &Design,
-    job: &Job,
-    c: &CavityResult,
-    g: &CavityResult,
-    cfg: &SolverConfig,
-    tol: &Tolerances,
-) -> Option<Vec<&'static str>> {
+/// Phase 2, for point `i` that both backends solve `ok`: the gated outputs past their
+/// allowance, and whether every one of them is ill-conditioned at the f32 path's noise —
+/// the CPU's own output moves past the allowance under a `noise_delta` torque perturbation
+/// (or its status changes), or the point is in massive slip. `Some(outputs)` excludes the
+/// point from the worst-case gate.
+fn ill_conditioned(inp: &Inputs, compared: &[Compared], i: usize) -> Option<Vec<&'static str>> {
+    let (c, g, job) = (&inp.cpu[i], &inp.gpu[i], &inp.jobs[i]);
     let failing: Vec<&Compared> = compared
         .iter()
         .filter(|k| k.allowance.exceeded((k.value)(c), (k.value)(g)))
@@ -423,12 +419,12 @@ fn ill_conditioned(
         return None;
     }
     let mut ill: Vec<&'static str> = Vec::new();
-    for f in [1.0 - tol.noise_delta, 1.0 + tol.noise_delta] {
+    for f in [1.0 - inp.tol.noise_delta, 1.0 + inp.tol.noise_delta] {
         let op = OperatingPoint {
             input_torque: job.point.input_torque * f,
             ..job.point
         };
-        let p = solve(design, &op, cfg);
+        let p = solve(&inp.designs[job.design as usize], &op, inp.cfg);
         for k in &failing {
             if (p.status != Status::Ok || k.allowance.exceeded((k.value)(c), (k.value)(&p)))
                 && !ill.contains(&k.output)
@@ -504,15 +500,21 @@ pub fn compare(
     cfg: &SolverConfig,
     tol: &Tolerances,
 ) -> Report {
-    let st = statuses(designs, jobs, cpu, gpu, cfg, tol);
+    let inp = Inputs {
+        designs,
+        jobs,
+        cpu,
+        gpu,
+        cfg,
+        tol,
+    };
+    let st = statuses(&inp);
     let compared = tol.compared();
     // Phase 3: the worst deviation of every output over the well-conditioned both-ok points.
     let mut accs: Vec<Acc> = compared.iter().copied().map(Acc::new).collect();
     let mut ill = Vec::new();
     for &i in &st.both_ok {
-        let j = &jobs[i];
-        let d = &designs[j.design as usize];
-        if let Some(outputs) = ill_conditioned(&compared, d, j, &cpu[i], &gpu[i], cfg, tol) {
+        if let Some(outputs) = ill_conditioned(&inp, &compared, i) {
             ill.push((i, outputs));
             continue;
         }
