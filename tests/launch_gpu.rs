@@ -1,9 +1,10 @@
 //! A launch on the GPU backend gives the CPU's results within the GPU tolerances.
-//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1.
+//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1 (tests/common/gpu.rs).
 
 mod common;
 
-use common::{gpu_context, paper_launches};
+use common::gpu::context_or_skip as gpu_context;
+use common::paper_launches;
 use tcvt::batch::Solver;
 use tcvt::vehicle::launch::run_launches;
 

@@ -8,7 +8,8 @@
 
 mod common;
 
-use common::{gpu_context, paper_launches, read, sweep_ok, tcvt, write_sweep};
+use common::gpu::context_or_skip as gpu_context;
+use common::{paper_launches, read, sweep_ok, tcvt, write_sweep};
 use std::collections::BTreeMap;
 use tcvt::batch::{solve_cpu, Job, Solver};
 use tcvt::design::Design;

@@ -2,6 +2,8 @@
 //! folder back with the parquet crate, and compare tables exactly (f64 by bits, so NaN = NaN).
 #![allow(dead_code)]
 
+pub mod gpu;
+
 use arrow::array::{Array, AsArray};
 use arrow::datatypes::{DataType, Float64Type, UInt32Type, UInt64Type};
 use arrow::record_batch::RecordBatch;
@@ -221,21 +223,4 @@ pub fn paper_launches(dt: f64) -> Vec<tcvt::vehicle::launch::LaunchCase> {
             ..LaunchCase::paper(p)
         })
         .collect()
-}
-
-/// A GPU context for `test`, or `None` after a loud SKIPPED line when there is no adapter
-/// (a failure instead when TCVT_REQUIRE_GPU=1, as in CI with lavapipe).
-pub fn gpu_context(test: &str) -> Option<tcvt::gpu::GpuContext> {
-    match tcvt::gpu::GpuContext::new() {
-        Ok(c) => Some(c),
-        Err(e) => {
-            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("{test}: TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!(
-                "\n*** SKIPPED {test}: no GPU adapter ({e}); set TCVT_REQUIRE_GPU=1 to make this fail ***\n"
-            );
-            None
-        }
-    }
 }
