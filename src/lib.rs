@@ -9,6 +9,8 @@ pub mod design;
 pub mod gpu;
 pub mod output;
 pub mod physics;
+pub mod plot;
+pub mod report;
 pub mod sweep;
 pub mod vehicle;
 

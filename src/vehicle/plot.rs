@@ -2,37 +2,23 @@
 //! full-load curve (the paper's Fig. 5), the motor's speed, torque and power (Fig. 6), the
 //! motor's share of the traction energy (Fig. 7), and θ / ratio / cr / efficiency over speed.
 //!
-//! PNG text is drawn with DejaVu Sans (Bitstream Vera license, `assets/fonts/`), embedded in
-//! the binary through plotters' `ab_glyph` backend, so no system font is needed.
+//! Axes, tick labels, colour bars and legends come from [`crate::plot::common`], shared
+//! with the sweep figures: tick labels are as many as fit and formatted short, legends
+//! sit in their own strip instead of over the lines.
 
 use super::engine::EngineData;
-use super::launch::TimeSeries;
+use super::launch::{StepRecord, TimeSeries};
 use super::motor::rad_s_to_rpm;
 use crate::physics::Status;
+use crate::plot::common::{
+    chart, colorbar, e2s, legend, legend_height, mesh, series_color, title, write_both, ColorScale,
+    DrawResult, Figure, Frame, LinePanels, Panel, Series, Swatch,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    #[error("{file}: drawing failed: {msg}")]
-    Draw { file: PathBuf, msg: String },
-    #[error("the embedded font could not be loaded")]
-    Font,
-}
-
-fn register_font() -> Result<(), PlotError> {
-    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    let ok =
-        *ONCE.get_or_init(|| plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok());
-    if ok {
-        Ok(())
-    } else {
-        Err(PlotError::Font)
-    }
-}
+pub use crate::plot::PlotError;
 
 const W: u32 = 1000;
 const H: u32 = 700;
@@ -43,247 +29,180 @@ pub struct Labeled<'a> {
     pub series: &'a TimeSeries,
 }
 
-const COLORS: [RGBColor; 5] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-];
-
-type DrawResult = Result<(), String>;
-
 /// A labelled quantity of a step, None where it is undefined.
-type Getter<'a> = &'a dyn Fn(&super::launch::StepRecord) -> Option<f64>;
+type Getter<'a> = &'a dyn Fn(&StepRecord) -> Option<f64>;
 
-fn both(
-    dir: &Path,
-    stem: &str,
-    f: impl Fn(&DrawingArea<BitMapBackend, Shift>) -> DrawResult + Copy,
-    g: impl Fn(&DrawingArea<SVGBackend, Shift>) -> DrawResult,
-) -> Result<Vec<PathBuf>, PlotError> {
-    register_font()?;
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    {
-        let root = BitMapBackend::new(&png, (W, H)).into_drawing_area();
-        f(&root)
-            .and_then(|_| root.present().map_err(|e| e.to_string()))
-            .map_err(|msg| PlotError::Draw {
-                file: png.clone(),
-                msg,
-            })?;
+/// Fig. 5: time spent per engine speed × torque cell (viridis, square-root scale to show
+/// short stays; a colour bar in seconds) over the full-load curve, one panel per series.
+struct EngineIncidence<'a> {
+    engine: &'a EngineData,
+    cases: &'a [Labeled<'a>],
+}
+
+const NX: usize = 40;
+const NY: usize = 30;
+
+impl EngineIncidence<'_> {
+    fn extent(&self) -> (f64, f64) {
+        let rpm_max = self.engine.max_speed_rpm * 1.02;
+        let t_max = self.engine.full_load_torque.iter().cloned().fold(0.0, f64::max) * 1.15;
+        (rpm_max, t_max.max(1.0))
     }
-    {
-        let root = SVGBackend::new(&svg, (W, H)).into_drawing_area();
-        g(&root)
-            .and_then(|_| root.present().map_err(|e| e.to_string()))
-            .map_err(|msg| PlotError::Draw {
-                file: svg.clone(),
-                msg,
-            })?;
-    }
-    Ok(vec![png, svg])
-}
 
-macro_rules! both {
-    ($dir:expr, $stem:expr, $body:expr) => {
-        both($dir, $stem, |r| $body(r), |r| $body(r))
-    };
-}
-
-fn e2s<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
-/// Fig. 5: engine operating-point incidence (time spent per speed-torque cell, blue low → red
-/// high) over the full-load curve, one panel per series.
-fn engine_map<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    engine: &EngineData,
-    cases: &[Labeled],
-) -> DrawResult {
-    root.fill(&WHITE).map_err(e2s)?;
-    let panels = root.split_evenly((1, cases.len().max(1)));
-    let rpm_max = engine.max_speed_rpm * 1.02;
-    let t_max = engine.full_load_torque.iter().cloned().fold(0.0, f64::max) * 1.15;
-    let (nx, ny) = (40usize, 30usize);
-    for (panel, c) in panels.iter().zip(cases) {
-        let mut ch = ChartBuilder::on(panel)
-            .caption(format!("Engine incidence: {}", c.label), ("sans-serif", 20))
-            .margin(10)
-            .margin_right(30)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..rpm_max, 0.0..t_max)
-            .map_err(e2s)?;
-        ch.configure_mesh()
-            .x_desc("engine speed [rpm]")
-            .y_desc("engine torque [N·m]")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(e2s)?;
-        let mut hist = vec![0usize; nx * ny];
-        for r in &c.series.steps {
+    /// Seconds per cell, row-major (torque rows).
+    fn histogram(&self, s: &TimeSeries) -> Vec<f64> {
+        let (rpm_max, t_max) = self.extent();
+        let mut hist = vec![0.0; NX * NY];
+        for (k, r) in s.steps.iter().enumerate() {
+            let dt = match (k.checked_sub(1).and_then(|j| s.steps.get(j)), s.steps.get(k + 1)) {
+                (_, Some(n)) => n.time - r.time,
+                (Some(p), None) => r.time - p.time,
+                (None, None) => 0.0,
+            };
             let x = rad_s_to_rpm(r.engine_speed) / rpm_max;
             let y = r.engine_torque / t_max;
             if (0.0..1.0).contains(&x) && (0.0..1.0).contains(&y) {
-                hist[(y * ny as f64) as usize * nx + (x * nx as f64) as usize] += 1;
+                hist[(y * NY as f64) as usize * NX + (x * NX as f64) as usize] += dt.max(0.0);
             }
         }
-        let peak = hist.iter().copied().max().unwrap_or(1).max(1) as f64;
-        let (dx, dy) = (rpm_max / nx as f64, t_max / ny as f64);
-        ch.draw_series(hist.iter().enumerate().filter(|(_, n)| **n > 0).map(|(k, n)| {
-            let (i, j) = (k % nx, k / nx);
-            let f = (*n as f64 / peak).sqrt();
-            let col = if f < 0.5 {
-                RGBColor(0, (255.0 * 2.0 * f) as u8, (255.0 * (1.0 - 2.0 * f)) as u8)
-            } else {
-                RGBColor(
-                    (255.0 * (2.0 * f - 1.0)) as u8,
-                    (255.0 * (2.0 - 2.0 * f)) as u8,
-                    0,
-                )
-            };
-            Rectangle::new(
-                [
-                    (i as f64 * dx, j as f64 * dy),
-                    ((i + 1) as f64 * dx, (j + 1) as f64 * dy),
-                ],
-                col.filled(),
-            )
-        }))
-        .map_err(e2s)?;
-        ch.draw_series(LineSeries::new(
-            engine
-                .full_load_speed_rpm
-                .iter()
-                .copied()
-                .zip(engine.full_load_torque.iter().copied()),
-            BLACK.stroke_width(2),
-        ))
-        .map_err(e2s)?
-        .label("full-load torque")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-        ch.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(e2s)?;
+        hist
     }
-    Ok(())
 }
 
-/// Several stacked panels of y(x) for every series.
-fn panels<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
+impl Figure for EngineIncidence<'_> {
+    fn size(&self) -> (u32, u32) {
+        (W.max(560 * self.cases.len() as u32 + 120), H)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        root.fill(&WHITE).map_err(e2s)?;
+        let rest = title(
+            root,
+            "Engine operating points: time spent per speed × torque cell (Fig. 5)",
+        )?;
+        let items = vec![(Swatch::Line(BLACK), "full-load torque".to_string())];
+        let lh = legend_height(&rest, &items, self.size().0);
+        let (leg, rest) = rest.split_vertically(lh);
+        legend(&leg, &items)?;
+        let hists: Vec<Vec<f64>> = self.cases.iter().map(|c| self.histogram(c.series)).collect();
+        let peak = hists.iter().flatten().cloned().fold(0.0, f64::max);
+        let scale = ColorScale {
+            lo: 0.0,
+            hi: if peak > 0.0 { peak } else { 1.0 },
+            sqrt: true,
+        };
+        let (w, _) = rest.dim_in_pixel();
+        let (body, bar) = rest.split_horizontally(w.saturating_sub(120));
+        let frame = Frame {
+            top: 30,
+            ..Frame::default()
+        };
+        colorbar(
+            &bar,
+            &scale,
+            "time in cell [s]",
+            frame.top,
+            frame.bottom_labels + 4,
+        )?;
+        let (rpm_max, t_max) = self.extent();
+        let (dx, dy) = (rpm_max / NX as f64, t_max / NY as f64);
+        for ((panel, c), hist) in body
+            .split_evenly((1, self.cases.len().max(1)))
+            .iter()
+            .zip(self.cases)
+            .zip(&hists)
+        {
+            panel
+                .draw(&Text::new(c.label.to_string(), (80, 6), ("sans-serif", 16)))
+                .map_err(e2s)?;
+            let mut ch = chart(panel, frame, 0.0..rpm_max, 0.0..t_max)?;
+            mesh(&mut ch, Some("engine speed [rpm]"), "engine torque [N·m]", true)?;
+            ch.draw_series(hist.iter().enumerate().filter(|(_, t)| **t > 0.0).map(|(k, t)| {
+                let (i, j) = (k % NX, k / NX);
+                Rectangle::new(
+                    [
+                        (i as f64 * dx, j as f64 * dy),
+                        ((i + 1) as f64 * dx, (j + 1) as f64 * dy),
+                    ],
+                    scale.color(*t).filled(),
+                )
+            }))
+            .map_err(e2s)?;
+            ch.draw_series(LineSeries::new(
+                self.engine
+                    .full_load_speed_rpm
+                    .iter()
+                    .copied()
+                    .zip(self.engine.full_load_torque.iter().copied()),
+                BLACK.stroke_width(2),
+            ))
+            .map_err(e2s)?;
+        }
+        Ok(())
+    }
+}
+
+/// Stacked panels of y(x) for every series, the legend above them.
+fn panels(
     title: &str,
     x_desc: &str,
-    x: &dyn Fn(&super::launch::StepRecord) -> f64,
+    x: &dyn Fn(&StepRecord) -> f64,
     ys: &[(&str, Getter)],
     cases: &[Labeled],
-) -> DrawResult {
-    root.fill(&WHITE).map_err(e2s)?;
-    let (top, rest) = root.split_vertically(30);
-    top.draw(&Text::new(title.to_string(), (10, 5), ("sans-serif", 20)))
-        .map_err(e2s)?;
-    let areas = rest.split_evenly((ys.len(), 1));
-    let x_max = cases
-        .iter()
-        .flat_map(|c| c.series.steps.iter().map(x))
-        .fold(1e-9, f64::max);
-    for (k, (area, (desc, y))) in areas.iter().zip(ys).enumerate() {
-        let vals: Vec<f64> = cases
+) -> LinePanels {
+    LinePanels {
+        title: title.to_string(),
+        x_desc: x_desc.to_string(),
+        series: cases
             .iter()
-            .flat_map(|c| c.series.steps.iter().filter_map(y))
-            .collect();
-        let lo = vals.iter().cloned().fold(f64::INFINITY, f64::min).min(0.0);
-        let mut hi = vals.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        if !hi.is_finite() || hi <= lo {
-            hi = lo + 1.0;
-        }
-        let pad = 0.05 * (hi - lo);
-        let mut ch = ChartBuilder::on(area)
-            .margin(6)
-            .margin_right(30)
-            .x_label_area_size(if k + 1 == ys.len() { 40 } else { 20 })
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..x_max, (lo - if lo < 0.0 { pad } else { 0.0 })..(hi + pad))
-            .map_err(e2s)?;
-        let mut mesh = ch.configure_mesh();
-        mesh.y_desc(*desc).label_style(("sans-serif", 13)).y_labels(5);
-        if k + 1 == ys.len() {
-            mesh.x_desc(x_desc);
-        }
-        mesh.draw().map_err(e2s)?;
-        for (ci, c) in cases.iter().enumerate() {
-            let col = COLORS[ci % COLORS.len()];
-            // Break the line where the quantity is undefined.
-            let mut seg: Vec<(f64, f64)> = Vec::new();
-            let mut segs = Vec::new();
-            for r in &c.series.steps {
-                match y(r) {
-                    Some(v) => seg.push((x(r), v)),
-                    None => {
-                        if !seg.is_empty() {
-                            segs.push(std::mem::take(&mut seg));
-                        }
-                    }
-                }
-            }
-            if !seg.is_empty() {
-                segs.push(seg);
-            }
-            for (si, s) in segs.into_iter().enumerate() {
-                let drawn = ch
-                    .draw_series(LineSeries::new(s, col.stroke_width(2)))
-                    .map_err(e2s)?;
-                if si == 0 && k == 0 {
-                    let label = c.label.to_string();
-                    drawn.label(label).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                    });
-                }
-            }
-        }
-        if k == 0 {
-            ch.configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(e2s)?;
-        }
+            .enumerate()
+            .map(|(k, c)| Series {
+                label: c.label.to_string(),
+                color: series_color(k),
+            })
+            .collect(),
+        panels: ys
+            .iter()
+            .map(|(desc, y)| Panel {
+                y_desc: desc.to_string(),
+                lines: cases
+                    .iter()
+                    .map(|c| c.series.steps.iter().map(|r| (x(r), y(r))).collect())
+                    .collect(),
+            })
+            .collect(),
+        size: (W, H),
     }
-    Ok(())
 }
 
-fn kmh(r: &super::launch::StepRecord) -> f64 {
+fn kmh(r: &StepRecord) -> f64 {
     r.speed * 3.6
 }
 
 /// Write every figure into `dir`; returns the files written.
 pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Result<Vec<PathBuf>, PlotError> {
     let mut files = Vec::new();
-    files.extend(both!(dir, "fig5_engine_incidence", |r| engine_map(
-        r, engine, cases
-    ))?);
+    files.extend(write_both(
+        &EngineIncidence { engine, cases },
+        dir,
+        "fig5_engine_incidence",
+    )?);
     let motor: [(&str, Getter); 3] = [
         ("motor speed [rpm]", &|r| Some(rad_s_to_rpm(r.motor_speed))),
         ("motor torque [N·m]", &|r| Some(r.motor_torque)),
         ("motor power [kW]", &|r| Some(r.motor_power * 1e-3)),
     ];
-    files.extend(both!(dir, "fig6_motor", |r| panels(
-        r,
-        "Electric motor over the launch (Fig. 6)",
-        "time [s]",
-        &|s| s.time,
-        &motor,
-        cases
-    ))?);
+    files.extend(write_both(
+        &panels(
+            "Electric motor over the launch (Fig. 6)",
+            "time [s]",
+            &|s| s.time,
+            &motor,
+            cases,
+        ),
+        dir,
+        "fig6_motor",
+    )?);
     let share: [(&str, Getter); 2] = [
         ("motor share of traction energy [%]", &|r| {
             let tot = r.motor_energy + r.engine_energy;
@@ -291,15 +210,18 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
         }),
         ("cumulative energy, motor [kJ]", &|r| Some(r.motor_energy * 1e-3)),
     ];
-    files.extend(both!(dir, "fig7_motor_share", |r| panels(
-        r,
-        "Motor share of the traction energy, motor / (motor + engine), cumulative (Fig. 7)",
-        "vehicle speed [km/h]",
-        &kmh,
-        &share,
-        cases
-    ))?);
-    let ok = |r: &super::launch::StepRecord| r.cavity_status == Status::Ok;
+    files.extend(write_both(
+        &panels(
+            "Motor share of the traction energy, motor / (motor + engine), cumulative (Fig. 7)",
+            "vehicle speed [km/h]",
+            &kmh,
+            &share,
+            cases,
+        ),
+        dir,
+        "fig7_motor_share",
+    )?);
+    let ok = |r: &StepRecord| r.cavity_status == Status::Ok;
     let cvt: [(&str, Getter); 4] = [
         ("tilt θ [deg]", &|r| Some(r.theta.to_degrees())),
         ("cavity ratio ω_out/ω_in [-]", &|r| ok(r).then_some(r.ratio)),
@@ -308,13 +230,16 @@ pub fn write_figures(dir: &Path, engine: &EngineData, cases: &[Labeled]) -> Resu
             ok(r).then_some(100.0 * r.cvt_efficiency)
         }),
     ];
-    files.extend(both!(dir, "fig_cvt_state", |r| panels(
-        r,
-        "Cavity over the launch (gaps: steps whose cavity solve is not ok)",
-        "vehicle speed [km/h]",
-        &kmh,
-        &cvt,
-        cases
-    ))?);
+    files.extend(write_both(
+        &panels(
+            "Cavity over the launch (gaps: steps whose cavity solve is not ok)",
+            "vehicle speed [km/h]",
+            &kmh,
+            &cvt,
+            cases,
+        ),
+        dir,
+        "fig_cvt_state",
+    )?);
     Ok(files)
 }
