@@ -35,6 +35,10 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Simulate a hybrid launch (paper section 4): time series, summary, figures.
     Accel(cli::accel::AccelArgs),
+    /// Figures (PNG, SVG) of a sweep folder: maps, Pareto fronts, scatter matrix, launches.
+    Plot(cli::plot::PlotArgs),
+    /// One self-contained HTML report of a sweep folder (inline SVG, sortable table).
+    Report(cli::report::ReportArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -58,5 +62,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Design(a) => cli::design::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Accel(a) => cli::accel::run(a),
+        Command::Plot(a) => cli::plot::run(a),
+        Command::Report(a) => cli::report::run(a),
     }
 }

@@ -4,6 +4,8 @@ pub mod accel;
 pub mod bench;
 pub mod design;
 pub mod info;
+pub mod plot;
 pub mod point;
+pub mod report;
 pub mod sweep;
 pub mod validate;
