@@ -102,7 +102,7 @@ fn parse_svg(path: &Path) -> Svg {
                 .and_then(|t| t.strip_prefix("rotate("))
                 .and_then(|t| t.split(',').next())
                 .map_or(0, |a| a.trim().parse().unwrap()),
-            text: n.text().unwrap_or("").to_string(),
+            text: n.text().unwrap_or("").trim().to_string(),
         })
         .collect();
     let circles = doc
@@ -199,7 +199,7 @@ fn assert_no_overlap(svg: &Svg, file: &Path) {
 fn png_info(path: &Path) -> (u32, u32, f64) {
     let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
     let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let mut buf = vec![0; r.output_buffer_size()];
     let info = r.next_frame(&mut buf).unwrap();
     let ch = info.color_type.samples();
     let px = &buf[..info.buffer_size()];

@@ -105,7 +105,10 @@ fn report_renders_in_headless_chromium() {
                  install it (apt-get install -y chromium)"
             );
         }
-        eprintln!(
+        // Straight to the process's stderr: the harness would swallow eprintln! of a passing test.
+        use std::io::Write as _;
+        let _ = writeln!(
+            std::io::stderr(),
             "SKIPPED report_renders_in_headless_chromium: no chromium on PATH \
              (apt-get install -y chromium, or set TCVT_CHROMIUM); CI=true makes this a failure"
         );
@@ -173,7 +176,7 @@ fn report_renders_in_headless_chromium() {
     // The hash sorted efficiency_best ascending: read that column's data-v in DOM order.
     let head = &table[..table.find("</thead>").unwrap()];
     let col = head
-        .split("<th")
+        .split("<th ")
         .skip(1)
         .position(|th| th.contains("data-col=\"efficiency_best\""))
         .expect("an efficiency_best column");
@@ -208,7 +211,7 @@ fn report_renders_in_headless_chromium() {
     assert!(logged_errors(&log).is_empty(), "{log}");
     let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
     let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let mut buf = vec![0; r.output_buffer_size()];
     let info = r.next_frame(&mut buf).unwrap();
     assert_eq!((info.width, info.height), (1400, 5000));
     let ch = info.color_type.samples();

@@ -171,7 +171,8 @@ fn panels(
                     .collect(),
             })
             .collect(),
-        size: (W, H),
+        // Each panel tall enough for its rotated y label (~200 px).
+        size: (W, H.max(120 + 200 * ys.len() as u32)),
     }
 }
 
