@@ -222,24 +222,30 @@ fn assert_png(path: &Path, size: (u32, u32)) {
     );
 }
 
+fn text_col(b: &arrow::record_batch::RecordBatch, name: &str) -> arrow::array::StringArray {
+    b.column_by_name(name).unwrap().as_string::<i32>().clone()
+}
+
+fn f64_col(b: &arrow::record_batch::RecordBatch, name: &str) -> arrow::array::Float64Array {
+    b.column_by_name(name)
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .clone()
+}
+
 /// Map rows of one design: (speed [rad/s], status) → count.
 fn map_status_counts(dir: &Path, id: &str) -> BTreeMap<(u64, String), usize> {
     let mut m = BTreeMap::new();
     for e in std::fs::read_dir(dir.join("maps")).unwrap() {
-        let p = e.unwrap().path().join("part-0.parquet");
-        for b in read(&p) {
-            let ids = b.column_by_name("design_id").unwrap().as_string::<i32>().clone();
-            let st = b.column_by_name("status").unwrap().as_string::<i32>().clone();
-            let sp = b
-                .column_by_name("input_speed")
-                .unwrap()
-                .as_primitive::<Float64Type>()
-                .clone();
-            for i in 0..b.num_rows() {
-                if ids.value(i) == id {
-                    *m.entry((sp.value(i).to_bits(), st.value(i).to_string()))
-                        .or_insert(0) += 1;
-                }
+        for b in read(&e.unwrap().path().join("part-0.parquet")) {
+            let (ids, st, sp) = (
+                text_col(&b, "design_id"),
+                text_col(&b, "status"),
+                f64_col(&b, "input_speed"),
+            );
+            for i in (0..b.num_rows()).filter(|&i| ids.value(i) == id) {
+                *m.entry((sp.value(i).to_bits(), st.value(i).to_string()))
+                    .or_insert(0) += 1;
             }
         }
     }
@@ -250,18 +256,8 @@ fn map_status_counts(dir: &Path, id: &str) -> BTreeMap<(u64, String), usize> {
 fn designs(dir: &Path) -> Vec<(String, String, f64, Option<f64>)> {
     let mut out = Vec::new();
     for b in read(&dir.join("designs.parquet")) {
-        let id = b.column_by_name("design_id").unwrap().as_string::<i32>().clone();
-        let pl = b.column_by_name("placement").unwrap().as_string::<i32>().clone();
-        let lead = b
-            .column_by_name("cam_lead")
-            .unwrap()
-            .as_primitive::<Float64Type>()
-            .clone();
-        let eff = b
-            .column_by_name("efficiency_best")
-            .unwrap()
-            .as_primitive::<Float64Type>()
-            .clone();
+        let (id, pl) = (text_col(&b, "design_id"), text_col(&b, "placement"));
+        let (lead, eff) = (f64_col(&b, "cam_lead"), f64_col(&b, "efficiency_best"));
         for i in 0..b.num_rows() {
             let e = (!eff.is_null(i) && eff.value(i).is_finite()).then(|| eff.value(i));
             out.push((id.value(i).to_string(), pl.value(i).to_string(), lead.value(i), e));

@@ -38,7 +38,7 @@ pub enum PlotCommand {
     /// Heat maps of efficiency [%], global slip cr [%], total loss [W] and the loss split [%]
     /// over θ (or target ratio) × input torque, one pair per input speed; points whose
     /// status is not ok are hatched and named in the legend, warnings ringed.
-    Maps(MapsArgs),
+    Maps(ChosenArgs),
     /// Scatter of two numeric columns of designs.parquet, optionally coloured by a third
     /// and with the Pareto front (per colour group) of the two objectives.
     Designs(DesignsArgs),
@@ -46,7 +46,7 @@ pub enum PlotCommand {
     Matrix(MatrixArgs),
     /// Launch time series (speed, θ, cr, cavity efficiency, motor and engine power) of
     /// chosen designs, one figure per launch.
-    Launches(LaunchesArgs),
+    Launches(ChosenArgs),
     /// List the columns of designs.parquet with their units and descriptions.
     Columns(ColumnsArgs),
 }
@@ -88,9 +88,10 @@ impl Pick {
     }
 }
 
+/// A folder and the designs to draw from it.
 #[derive(Debug, Args)]
-pub struct MapsArgs {
-    /// Sweep output folder (holds designs.parquet and maps/).
+pub struct ChosenArgs {
+    /// Sweep output folder (holds designs.parquet and maps/ or launches/).
     pub dir: PathBuf,
     #[command(flatten)]
     pub pick: Pick,
@@ -140,17 +141,6 @@ pub struct MatrixArgs {
     /// Colour by this column [default: the first text input that varies, e.g. placement].
     #[arg(long)]
     pub color: Option<String>,
-    /// Output folder for the PNG and SVG files [default: DIR/plots].
-    #[arg(short = 'o', long)]
-    pub out: Option<PathBuf>,
-}
-
-#[derive(Debug, Args)]
-pub struct LaunchesArgs {
-    /// Sweep output folder (holds designs.parquet and launches/).
-    pub dir: PathBuf,
-    #[command(flatten)]
-    pub pick: Pick,
     /// Output folder for the PNG and SVG files [default: DIR/plots].
     #[arg(short = 'o', long)]
     pub out: Option<PathBuf>,

@@ -331,7 +331,7 @@ fn scatter_panel<DB: DrawingBackend>(
 }
 
 /// Split off a colour bar on the right when colouring by value.
-fn with_colorbar<'a, DB: DrawingBackend>(
+fn with_colorbar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     color: &ColorBy,
 ) -> Result<DrawingArea<DB, Shift>, String> {

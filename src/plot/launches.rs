@@ -8,6 +8,9 @@ use super::table::{read_rows_for, Table};
 use super::PlotError;
 use std::path::Path;
 
+/// Points of one line: (time, value where defined).
+type Line = Vec<(f64, Option<f64>)>;
+
 /// Panels: column, words, and whether the value only means something where the step's
 /// cavity solve is `ok` (the table holds 0 elsewhere).
 pub const LAUNCH_PANELS: &[(&str, &str, bool)] = &[
@@ -62,7 +65,8 @@ pub fn launch_figures(
     let mut out = Vec::new();
     for name in &names {
         let mut series = Vec::new();
-        let mut lines: Vec<Vec<Vec<(f64, Option<f64>)>>> = vec![Vec::new(); panels.len()];
+        // Per panel, per design: the line's points.
+        let mut lines: Vec<Vec<Line>> = vec![Vec::new(); panels.len()];
         for (k, c) in chosen.iter().enumerate() {
             let mut rows: Vec<usize> = (0..t.rows)
                 .filter(|&i| ids[i].as_deref() == Some(c.id.as_str()) && launch[i].as_deref() == Some(name))
