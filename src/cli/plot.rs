@@ -27,7 +27,7 @@ and kJ where named so. `tcvt plot columns DIR` lists what --x, --y, --color, --b
 --result and --inputs can name, with units and descriptions.";
 
 #[derive(Debug, Args)]
-#[command(long_about = PLOT_HELP)]
+#[command(after_help = PLOT_HELP)]
 pub struct PlotArgs {
     #[command(subcommand)]
     pub what: PlotCommand,
