@@ -10,6 +10,8 @@ pub mod fields;
 pub mod gpu;
 pub mod output;
 pub mod physics;
+pub mod plot;
+pub mod report;
 pub mod sweep;
 pub mod units;
 pub mod vehicle;

@@ -41,6 +41,10 @@ enum Command {
     Collect(cli::collect::CollectArgs),
     /// Simulate a hybrid launch (paper section 4): time series, summary, figures.
     Accel(cli::accel::AccelArgs),
+    /// Figures (PNG, SVG) of a sweep folder: maps, Pareto fronts, scatter matrix, launches.
+    Plot(cli::plot::PlotArgs),
+    /// One self-contained HTML report of a sweep folder (inline SVG, sortable table).
+    Report(cli::report::ReportArgs),
 }
 
 /// A safety net for `println!` in verbs that do not write through `cli::print_stdout`:
@@ -92,5 +96,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Collect(a) => cli::collect::run(a),
         Command::Accel(a) => cli::accel::run(a),
+        Command::Plot(a) => cli::plot::run(a),
+        Command::Report(a) => cli::report::run(a),
     }
 }

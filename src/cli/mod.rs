@@ -21,7 +21,9 @@ pub mod bench;
 pub mod collect;
 pub mod design;
 pub mod info;
+pub mod plot;
 pub mod point;
+pub mod report;
 pub mod sweep;
 pub mod validate;
 
