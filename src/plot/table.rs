@@ -404,22 +404,28 @@ pub fn read_rows_for(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{ColumnSpec, Kind, TableWriter};
+    use crate::output::columns::{Column as Out, Rows, Table as Columns};
+    use crate::output::TableWriter;
 
-    const COLS: &[ColumnSpec] = &[
-        ColumnSpec::new("design_id", Kind::Str, "", "id"),
-        ColumnSpec::new("x", Kind::F64, "m", "length"),
-        ColumnSpec::new("n", Kind::OptU32, "-", "count"),
-    ];
+    /// A test table's rows: (design id, length, count).
+    struct Test;
+    impl Rows for Test {
+        type Row<'r> = (&'r str, f64, Option<u32>);
+    }
 
     #[test]
     fn reads_by_name_with_units_nulls_and_a_row_filter() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("t.parquet");
-        let mut w = TableWriter::create(&p, COLS, &[("backend".into(), "cpu".into())]).unwrap();
-        w.row().str("a").f64(1.5).opt_u32(Some(3));
-        w.row().str("b").f64(f64::NAN).opt_u32(None);
-        w.row().str("a").f64(2.5).opt_u32(Some(4));
+        let cols = Columns::<Test>::new(vec![
+            Out::str("design_id", "", "id", |r: &(&str, f64, Option<u32>)| r.0.into()),
+            Out::f64("x", "m", "length", |r: &(&str, f64, Option<u32>)| r.1),
+            Out::opt_u32("n", "-", "count", |r: &(&str, f64, Option<u32>)| r.2),
+        ]);
+        let mut w = TableWriter::create(&p, &cols, &[("backend".into(), "cpu".into())]).unwrap();
+        w.push(&("a", 1.5, Some(3)));
+        w.push(&("b", f64::NAN, None));
+        w.push(&("a", 2.5, Some(4)));
         w.finish().unwrap();
         let t = Table::read(&p, Select::default()).unwrap();
         assert_eq!(t.rows, 3);
