@@ -85,6 +85,10 @@ fn designs_metadata(first_chunk: &Path) -> Result<Vec<(String, String)>, SweepEr
 }
 
 /// Collect the finished shards in `dirs` into `out`; `note` receives what stderr should say.
+///
+/// Phases: one layout for all folders; their finished shards; one complete set of them;
+/// every chunk owned by exactly one; OUT prepared (or found already collected); the chunk
+/// files and manifests placed, then designs.parquet, then `_SUCCESS`.
 pub fn collect(
     out: &Path,
     dirs: &[PathBuf],
@@ -96,117 +100,11 @@ pub fn collect(
             "no shard folders given: tcvt collect OUT DIR...".into(),
         ));
     }
-    // One layout for all.
-    let mut layout: Option<(PathBuf, LayoutFile)> = None;
-    for d in dirs {
-        let lf = LayoutFile::read(d)?.ok_or_else(|| {
-            refuse(
-                &d.join(LAYOUT_FILE),
-                "missing: not a tcvt sweep folder (or its shard never started)".into(),
-            )
-        })?;
-        match &layout {
-            None => layout = Some((d.clone(), lf)),
-            Some((d0, l0)) => {
-                if let Some(what) = lf.mismatch(l0) {
-                    return Err(refuse(
-                        d,
-                        format!(
-                            "belongs to another sweep than {} (layout hash {} vs {}: {what})",
-                            d0.display(),
-                            lf.layout_hash,
-                            l0.layout_hash
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-    let (_, lf) = layout.expect("dirs is not empty");
-    // The finished shards.
-    let mut found: Vec<Found> = Vec::new();
-    for d in dirs {
-        let markers = success_files(d)?;
-        if markers.is_empty() {
-            return Err(refuse(
-                d,
-                "no _SUCCESS manifest: its shard has not finished (rerun it with the same command and --resume)"
-                    .into(),
-            ));
-        }
-        for (marker, shard) in markers {
-            let success = Success::read(&marker)?.expect("listed just now");
-            if success.layout_hash != lf.layout_hash {
-                return Err(refuse(
-                    &marker,
-                    format!(
-                        "shard {shard} of another sweep (layout hash {} vs {}): it is not part of this collection",
-                        success.layout_hash, lf.layout_hash
-                    ),
-                ));
-            }
-            if let Some(why) = success.mismatch(d, &lf.layout_hash) {
-                return Err(refuse(&marker, format!("no longer matches its folder: {why}")));
-            }
-            found.push(Found {
-                dir: d.clone(),
-                marker,
-                shard,
-                success,
-            });
-        }
-    }
-    // One complete set of shards: a whole run, or 1..N of one count N.
-    let chosen: Vec<&Found> = if let Some(whole) = found.iter().find(|f| f.shard.count == 1) {
-        vec![whole]
-    } else {
-        let n = found[0].shard.count;
-        if let Some(f) = found.iter().find(|f| f.shard.count != n) {
-            return Err(refuse(
-                &f.marker,
-                format!(
-                    "shard {} does not fit shard {} ({}): one sweep is split one way",
-                    f.shard,
-                    found[0].shard,
-                    found[0].marker.display()
-                ),
-            ));
-        }
-        let mut by_index: BTreeMap<u32, &Found> = BTreeMap::new();
-        for f in &found {
-            by_index.entry(f.shard.index).or_insert(f);
-        }
-        let missing: Vec<String> = (1..=n)
-            .filter(|k| !by_index.contains_key(k))
-            .map(|k| format!("{k}/{n} ({})", success_name(Shard { index: k, count: n })))
-            .collect();
-        if !missing.is_empty() {
-            let given: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
-            return Err(refuse(
-                out,
-                format!(
-                    "shard {} missing: not found in {} (it has not finished, or its folder was not given)",
-                    missing.join(", "),
-                    given.join(", ")
-                ),
-            ));
-        }
-        by_index.into_values().collect()
-    };
-    // Every chunk exactly once.
-    let mut chunk_dir: BTreeMap<u64, &Path> = BTreeMap::new();
-    for f in &chosen {
-        for &c in &f.success.chunks {
-            if chunk_dir.insert(c, &f.dir).is_some() {
-                return Err(refuse(&f.marker, format!("chunk {c} is claimed by two shards")));
-            }
-        }
-    }
+    let lf = common_layout(dirs)?;
+    let found = finished_shards(dirs, &lf)?;
+    let chosen = complete_set(&found, dirs, out)?;
     let layout = lf.layout();
-    if let Some(c) = (0..layout.chunks).find(|c| !chunk_dir.contains_key(c)) {
-        return Err(refuse(out, format!("chunk {c} is in none of the shards")));
-    }
-    // OUT: new, empty, or this very collection already.
+    let chunk_dir = chunk_owners(&chosen, layout.chunks, out)?;
     std::fs::create_dir_all(out).map_err(io(out))?;
     let _lock = FolderLock::acquire(out, Shard::default(), &mut |m| note(m))?;
     let mut sum = CollectSummary {
@@ -223,32 +121,7 @@ pub fn collect(
             return Ok(sum);
         }
     }
-    match LayoutFile::read(out)? {
-        Some(o) if o.layout_hash == lf.layout_hash => {}
-        Some(o) => {
-            return Err(refuse(
-                &out.join(LAYOUT_FILE),
-                format!(
-                    "OUT holds another sweep (layout hash {}): collect into a new folder",
-                    o.layout_hash
-                ),
-            ))
-        }
-        None => {
-            let stray = std::fs::read_dir(out)
-                .map_err(io(out))?
-                .flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .find(|n| !n.starts_with(".tcvt-lock-"));
-            if let Some(n) = stray {
-                return Err(refuse(
-                    out,
-                    format!("not empty ({n}): collect into a new or empty folder"),
-                ));
-            }
-            lf.create(out)?;
-        }
-    }
+    prepare_out(out, &lf)?;
     // Chunk files and manifests, then designs.parquet, then _SUCCESS.
     let mut manifests = Vec::with_capacity(layout.chunks as usize);
     for (&c, dir) in &chunk_dir {
@@ -282,4 +155,159 @@ pub fn collect(
         true,
     )?;
     Ok(sum)
+}
+
+/// Phase 1: every folder has a `sweep.json`, and all describe one sweep.
+fn common_layout(dirs: &[PathBuf]) -> Result<LayoutFile, SweepError> {
+    let mut layout: Option<(&PathBuf, LayoutFile)> = None;
+    for d in dirs {
+        let lf = LayoutFile::read(d)?.ok_or_else(|| {
+            refuse(
+                &d.join(LAYOUT_FILE),
+                "missing: not a tcvt sweep folder (or its shard never started)".into(),
+            )
+        })?;
+        match &layout {
+            None => layout = Some((d, lf)),
+            Some((d0, l0)) => {
+                if let Some(what) = lf.mismatch(l0) {
+                    return Err(refuse(
+                        d,
+                        format!(
+                            "belongs to another sweep than {} (layout hash {} vs {}: {what})",
+                            d0.display(),
+                            lf.layout_hash,
+                            l0.layout_hash
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(layout.expect("dirs is not empty").1)
+}
+
+/// Phase 2: the finished shards in the folders, each still matching its folder.
+fn finished_shards(dirs: &[PathBuf], lf: &LayoutFile) -> Result<Vec<Found>, SweepError> {
+    let mut found: Vec<Found> = Vec::new();
+    for d in dirs {
+        let markers = success_files(d)?;
+        if markers.is_empty() {
+            return Err(refuse(
+                d,
+                "no _SUCCESS manifest: its shard has not finished (rerun it with the same command and --resume)"
+                    .into(),
+            ));
+        }
+        for (marker, shard) in markers {
+            let success = Success::read(&marker)?.expect("listed just now");
+            if success.layout_hash != lf.layout_hash {
+                return Err(refuse(
+                    &marker,
+                    format!(
+                        "shard {shard} of another sweep (layout hash {} vs {}): it is not part of this collection",
+                        success.layout_hash, lf.layout_hash
+                    ),
+                ));
+            }
+            if let Some(why) = success.mismatch(d, &lf.layout_hash) {
+                return Err(refuse(&marker, format!("no longer matches its folder: {why}")));
+            }
+            found.push(Found {
+                dir: d.clone(),
+                marker,
+                shard,
+                success,
+            });
+        }
+    }
+    Ok(found)
+}
+
+/// Phase 3: one complete set of shards: a whole run, or 1..N of one count N.
+fn complete_set<'f>(found: &'f [Found], dirs: &[PathBuf], out: &Path) -> Result<Vec<&'f Found>, SweepError> {
+    if let Some(whole) = found.iter().find(|f| f.shard.count == 1) {
+        return Ok(vec![whole]);
+    }
+    let n = found[0].shard.count;
+    if let Some(f) = found.iter().find(|f| f.shard.count != n) {
+        return Err(refuse(
+            &f.marker,
+            format!(
+                "shard {} does not fit shard {} ({}): one sweep is split one way",
+                f.shard,
+                found[0].shard,
+                found[0].marker.display()
+            ),
+        ));
+    }
+    let mut by_index: BTreeMap<u32, &Found> = BTreeMap::new();
+    for f in found {
+        by_index.entry(f.shard.index).or_insert(f);
+    }
+    let missing: Vec<String> = (1..=n)
+        .filter(|k| !by_index.contains_key(k))
+        .map(|k| format!("{k}/{n} ({})", success_name(Shard { index: k, count: n })))
+        .collect();
+    if !missing.is_empty() {
+        let given: Vec<String> = dirs.iter().map(|d| d.display().to_string()).collect();
+        return Err(refuse(
+            out,
+            format!(
+                "shard {} missing: not found in {} (it has not finished, or its folder was not given)",
+                missing.join(", "),
+                given.join(", ")
+            ),
+        ));
+    }
+    Ok(by_index.into_values().collect())
+}
+
+/// Phase 4: the folder of every chunk, each chunk claimed by exactly one shard.
+fn chunk_owners<'f>(
+    chosen: &[&'f Found],
+    chunks: u64,
+    out: &Path,
+) -> Result<BTreeMap<u64, &'f Path>, SweepError> {
+    let mut chunk_dir: BTreeMap<u64, &Path> = BTreeMap::new();
+    for f in chosen {
+        for &c in &f.success.chunks {
+            if chunk_dir.insert(c, &f.dir).is_some() {
+                return Err(refuse(&f.marker, format!("chunk {c} is claimed by two shards")));
+            }
+        }
+    }
+    if let Some(c) = (0..chunks).find(|c| !chunk_dir.contains_key(c)) {
+        return Err(refuse(out, format!("chunk {c} is in none of the shards")));
+    }
+    Ok(chunk_dir)
+}
+
+/// Phase 5: OUT is new, empty, or this very collection already (then its layout stays).
+fn prepare_out(out: &Path, lf: &LayoutFile) -> Result<(), SweepError> {
+    match LayoutFile::read(out)? {
+        Some(o) if o.layout_hash == lf.layout_hash => Ok(()),
+        Some(o) => Err(refuse(
+            &out.join(LAYOUT_FILE),
+            format!(
+                "OUT holds another sweep (layout hash {}): collect into a new folder",
+                o.layout_hash
+            ),
+        )),
+        None => {
+            let stray = std::fs::read_dir(out)
+                .map_err(io(out))?
+                .flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .find(|n| !n.starts_with(".tcvt-lock-"));
+            if let Some(n) = stray {
+                return Err(refuse(
+                    out,
+                    format!("not empty ({n}): collect into a new or empty folder"),
+                ));
+            }
+            lf.create(out)?;
+            Ok(())
+        }
+    }
 }
