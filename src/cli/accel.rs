@@ -25,8 +25,10 @@ pub struct AccelArgs {
     /// paper's case c), p4_wheels (ω_8, the paper's case b).
     #[arg(long, default_value = "none")]
     pub placement: String,
-    /// Speed profile: `paper` (0 → 27.8 m/s in 25 s), `full-load` (time to 100 km/h), or
-    /// `csv:FILE` (columns time_s and speed_mps or speed_kmh).
+    /// Speed profile: `paper` (0 → 27.8 m/s in 25 s), `full-load` (time to 100 km/h),
+    /// `cycle:NAME` (a standard drive cycle: wltc_3b, udds, hwfet, us06; 1 Hz; the launch
+    /// model has no friction brakes, regeneration or standstill logic yet), or `csv:FILE` (columns time_s [s]
+    /// and speed_mps [m/s] or speed_kmh [km/h], or FASTSim's cycSecs, cycMps).
     #[arg(long, default_value = "paper")]
     pub profile: String,
     /// Time step [s].
@@ -56,9 +58,13 @@ fn parse_profile(s: &str) -> Result<Profile> {
     Ok(match s {
         "paper" => Profile::paper(),
         "full-load" | "full_load" => Profile::full_load(),
-        other => match other.strip_prefix("csv:") {
-            Some(file) => Profile::from_csv(std::path::Path::new(file))?,
-            None => bail!("--profile {other:?}: allowed values are paper, full-load, csv:FILE"),
+        other => match (other.strip_prefix("csv:"), other.strip_prefix("cycle:")) {
+            (Some(file), _) => Profile::from_csv(std::path::Path::new(file))?,
+            (_, Some(name)) => Profile::cycle(name).with_context(|| format!("--profile {other:?}"))?,
+            _ => bail!(
+                "--profile {other:?}: allowed values are paper, full-load, cycle:NAME ({}), csv:FILE",
+                tcvt::vehicle::profile::CYCLES.map(|c| c.0).join(", ")
+            ),
         },
     })
 }

@@ -1,11 +1,38 @@
 //! Speed profiles: the paper's constant-acceleration launch, a full-load launch, and a
-//! speed-time table read from CSV (drive cycles).
+//! speed-time table read from CSV, among them the standard drive cycles of `data/cycles/`
+//! (embedded in the binary: [`Profile::cycle`]).
 
 use super::VehicleError;
 use std::path::Path;
 
 /// 100 km/h [m/s].
 pub const KMH_100: f64 = 100.0 / 3.6;
+
+/// The standard drive cycles shipped in `data/cycles/` (1 Hz speed traces from NREL FASTSim,
+/// Apache-2.0; see that folder's README, NOTICE and licence), embedded in the binary so a
+/// `cycle:NAME` profile needs no file: (name, file, CSV text).
+pub const CYCLES: [(&str, &str, &str); 4] = [
+    (
+        "wltc_3b",
+        "data/cycles/wltc_3b.csv",
+        include_str!("../../data/cycles/wltc_3b.csv"),
+    ),
+    (
+        "udds",
+        "data/cycles/udds.csv",
+        include_str!("../../data/cycles/udds.csv"),
+    ),
+    (
+        "hwfet",
+        "data/cycles/hwfet.csv",
+        include_str!("../../data/cycles/hwfet.csv"),
+    ),
+    (
+        "us06",
+        "data/cycles/us06.csv",
+        include_str!("../../data/cycles/us06.csv"),
+    ),
+];
 
 /// How the vehicle speed is set over time.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +61,38 @@ impl Profile {
         Profile::FullLoad {
             target_speed: KMH_100,
             max_duration: 60.0,
+        }
+    }
+
+    /// A standard drive cycle by name (`wltc_3b`, `udds`, `hwfet`, `us06`: [`CYCLES`]) as a
+    /// speed-time table.
+    pub fn cycle(name: &str) -> Result<Profile, VehicleError> {
+        let (_, file, text) = CYCLES.iter().find(|(n, _, _)| *n == name).ok_or_else(|| {
+            let names: Vec<&str> = CYCLES.iter().map(|(n, _, _)| *n).collect();
+            VehicleError::Profile(format!(
+                "no drive cycle `{name}`: allowed names are {}",
+                names.join(", ")
+            ))
+        })?;
+        Self::from_csv_str(text, file)
+    }
+
+    /// Distance [m] of a prescribed profile: the trapezoidal integral of its speed (exact for
+    /// a table's piecewise-linear speed); `None` for the full-load launch.
+    pub fn distance(&self) -> Option<f64> {
+        match self {
+            Profile::ConstantAcceleration {
+                final_speed,
+                duration,
+            } => Some(0.5 * final_speed * duration),
+            Profile::FullLoad { .. } => None,
+            Profile::Table { times, speeds } => Some(
+                times
+                    .windows(2)
+                    .zip(speeds.windows(2))
+                    .map(|(t, v)| 0.5 * (v[0] + v[1]) * (t[1] - t[0]))
+                    .sum(),
+            ),
         }
     }
 
@@ -148,7 +207,9 @@ impl Profile {
     }
 
     /// Read a speed-time table: CSV with a header naming `time_s` and one of `speed_mps`,
-    /// `speed_kmh` (comma separated; `#` lines are comments).
+    /// `speed_kmh` (comma separated; `#` lines are comments). FASTSim's cycle columns are
+    /// read as well: `cycSecs` for `time_s`, `cycMps` for `speed_mps`; a `cycGrade` column
+    /// must be 0 (road grade is not modelled) and `cycRoadType` is ignored.
     pub fn from_csv(path: &Path) -> Result<Profile, VehicleError> {
         let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io {
             file: path.to_path_buf(),
@@ -184,9 +245,23 @@ impl Profile {
             }
             Ok(first)
         };
-        let ti =
-            only("time_s")?.ok_or_else(|| err(hline, format!("header {header:?} has no `time_s` column")))?;
-        let (vi, scale, allowed) = match (only("speed_mps")?, only("speed_kmh")?) {
+        let either = |a: &str, b: &str| -> Result<Option<usize>, VehicleError> {
+            match (only(a)?, only(b)?) {
+                (Some(_), Some(_)) => Err(err(
+                    hline,
+                    format!("header {header:?} names both `{a}` and `{b}`"),
+                )),
+                (x, y) => Ok(x.or(y)),
+            }
+        };
+        let ti = either("time_s", "cycSecs")?.ok_or_else(|| {
+            err(
+                hline,
+                format!("header {header:?} has no `time_s` (or `cycSecs`) column"),
+            )
+        })?;
+        let grade = only("cycGrade")?;
+        let (vi, scale, allowed) = match (either("speed_mps", "cycMps")?, only("speed_kmh")?) {
             (Some(i), None) => (i, 1.0, "[0, 150) m/s"),
             (None, Some(i)) => (i, 1.0 / 3.6, "[0, 540) km/h"),
             (Some(_), Some(_)) => {
@@ -213,17 +288,42 @@ impl Profile {
                 s.parse::<f64>()
                     .map_err(|_| err(ln, format!("`{name}` = {s:?} is not a number")))
             };
-            let t = get(ti, "time_s")?;
+            if f.len() != cols.len() {
+                return Err(err(
+                    ln,
+                    format!(
+                        "{} fields where the header has {} (a gap in the row?)",
+                        f.len(),
+                        cols.len()
+                    ),
+                ));
+            }
+            let t = get(ti, cols[ti])?;
             let given = get(vi, cols[vi])?;
+            if let Some(g) = grade {
+                let grade = get(g, "cycGrade")?;
+                if grade != 0.0 {
+                    return Err(err(
+                        ln,
+                        format!("`cycGrade` = {grade}: road grade is not modelled (allowed: 0)"),
+                    ));
+                }
+            }
             let v = given * scale;
             match times.last() {
                 None if t != 0.0 => {
-                    return Err(err(ln, format!("`time_s` = {t}: the table must start at 0 s")))
+                    return Err(err(
+                        ln,
+                        format!("`{}` = {t}: the table must start at 0 s", cols[ti]),
+                    ))
                 }
                 Some(&prev) if !(t.is_finite() && t > prev) => {
                     return Err(err(
                         ln,
-                        format!("`time_s` = {t}: times must increase strictly (previous row {prev} s)"),
+                        format!(
+                            "`{}` = {t}: times must increase strictly (previous row {prev} s)",
+                            cols[ti]
+                        ),
                     ))
                 }
                 _ => {}
