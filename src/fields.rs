@@ -442,6 +442,45 @@ fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ConfigError {
     .into()
 }
 
+/// A wrong type or an unknown variant: the error at the value, naming its field (serde's
+/// message names only the type: "invalid type: map, expected f64").
+fn value_error(file: &str, text: &str, doc: &DeTable, e: &toml::de::Error) -> ConfigError {
+    let err = toml_error(file, text, e);
+    let field = e.span().and_then(|s| field_at(doc, s.start));
+    match (err.0.as_ref(), field) {
+        (ConfigErrorKind::Toml { at, message }, Some(field)) if !message.contains(&format!("`{field}`")) => {
+            ConfigErrorKind::Invalid {
+                at: at.clone(),
+                field,
+                reason: message.clone(),
+            }
+            .into()
+        }
+        _ => err,
+    }
+}
+
+/// The dotted path of the value of `doc` whose span holds byte `at` (a `[table]`'s own span
+/// is only its header, so every table is searched).
+fn field_at(doc: &DeTable, at: usize) -> Option<String> {
+    fn walk(t: &DeTable, at: usize, path: &mut Vec<String>) -> bool {
+        for (k, v) in t.iter() {
+            path.push(k.get_ref().to_string());
+            let found = match v.get_ref() {
+                DeValue::Table(inner) => walk(inner, at, path) || v.span().contains(&at),
+                _ => v.span().contains(&at),
+            };
+            if found {
+                return true;
+            }
+            path.pop();
+        }
+        false
+    }
+    let mut path = Vec::new();
+    walk(doc, at, &mut path).then(|| clip(&path.join(".")))
+}
+
 /// The span of `path` in a parsed document, if the file has it.
 fn span_of<'a, 'i>(doc: &'a DeTable<'i>, path: &str) -> Option<&'a Spanned<DeValue<'i>>> {
     let mut segs = path.split('.').peekable();
@@ -473,7 +512,7 @@ pub fn parse<T: Config>(text: &str, file: &str) -> Result<T, ConfigError> {
             .into());
         }
     }
-    let value: T = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+    let value: T = toml::from_str(text).map_err(|e| value_error(file, text, doc.get_ref(), &e))?;
     validate(&value, &at)?;
     Ok(value)
 }
@@ -515,6 +554,29 @@ mod tests {
         assert_eq!(line_col("ab\ncd", 0), (1, 1));
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
         assert_eq!(line_col("é", 1), (1, 1));
+    }
+
+    #[test]
+    fn a_wrong_type_names_its_field() {
+        use crate::design::Design;
+        let text = Design::default()
+            .to_toml_string()
+            .replace("disk_poisson = 0.3", "disk_poisson = { x = 1 }")
+            .replace(
+                "roller_rolling_radius = \"exact\"",
+                "roller_rolling_radius = \"Exact\"",
+            );
+        let e = parse::<Design>(&text, "d.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("field `geometry.roller_rolling_radius`") && e.contains("Exact"),
+            "{e}"
+        );
+        let text = text.replace("\"Exact\"", "\"exact\"");
+        let e = parse::<Design>(&text, "d.toml").unwrap_err().to_string();
+        assert!(
+            e.contains("field `material.disk_poisson`: invalid type: map"),
+            "{e}"
+        );
     }
 
     #[test]
