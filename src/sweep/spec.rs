@@ -1319,8 +1319,10 @@ fn parse_sample(ctx: &Ctx, doc: &DeTable, sampled: &[SampledAxis]) -> Result<Opt
             sampled[0].key
         )));
     }
-    if sampled.is_empty() && sample.is_some() {
-        return Err(ctx.whole(
+    if let (true, Some(s)) = (sampled.is_empty(), doc.get("sample")) {
+        return Err(ctx.err(
+            s.span(),
+            "sample",
             "[sample] given but no axis is sampled ({ sample = [lo, hi] } or { sample_log = [lo, hi] })",
         ));
     }
@@ -1566,7 +1568,7 @@ fn parse_grid(ctx: &Ctx, doc: &DeTable) -> Result<Grid, SpecError> {
 
 /// Phase 8: the number of designs (product of the discrete axes × the sample count).
 fn count_designs(ctx: &Ctx, axes: &[Axis], sample: Option<SampleSpec>) -> Result<(u64, u64), SpecError> {
-    let overflow = || ctx.whole("the product of the axes overflows 2^64 designs");
+    let overflow = || ctx.whole("field `axes`: the product of the axes overflows 2^64 designs");
     let mut discrete: u64 = 1;
     for a in axes {
         discrete = discrete.checked_mul(a.values.len() as u64).ok_or_else(overflow)?;
