@@ -351,7 +351,7 @@ fn map_columns_hold_their_point_and_result_field() {
     }
     assert_row("maps", &got, &want);
 
-    // An unreachable ratio target has no θ: NaN, not a value from elsewhere.
+    // An unreachable ratio target has no θ: null (never NaN), not a value from elsewhere.
     let q = PointSpec { theta: None, ..p };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.parquet");
@@ -360,12 +360,7 @@ fn map_columns_hold_their_point_and_result_field() {
     w.finish().unwrap();
     let b = &read_batches(&path).unwrap()[0];
     for c in ["theta", "theta_deg"] {
-        assert!(b
-            .column_by_name(c)
-            .unwrap()
-            .as_primitive::<Float64Type>()
-            .value(0)
-            .is_nan());
+        assert!(b.column_by_name(c).unwrap().is_null(0), "{c}");
     }
 }
 
@@ -467,7 +462,7 @@ fn all_tables() -> Vec<(&'static str, Vec<ColumnSpec<'static>>)> {
 
 #[test]
 fn units_are_spelled_one_way() {
-    let mut by_name: BTreeMap<&str, (&str, Kind, &str)> = BTreeMap::new();
+    let mut by_name: BTreeMap<&str, (&str, DataType, &str)> = BTreeMap::new();
     for (table, cols) in all_tables() {
         for c in cols {
             assert!(
@@ -495,9 +490,11 @@ fn units_are_spelled_one_way() {
                 assert_eq!(c.unit, "", "{table}.{}: labels and flags have no unit", c.name);
             }
             assert!(!c.description.is_empty(), "{table}.{}", c.name);
-            // The same column name means the same quantity in every table.
-            if let Some((t0, k0, u0)) = by_name.insert(c.name, (table, c.kind, c.unit)) {
-                assert_eq!((k0, u0), (c.kind, c.unit), "{}: {t0} vs {table}", c.name);
+            // The same column name means the same quantity in every table (of one type;
+            // it may be null in one table only: maps.theta where a ratio is unreachable).
+            let t = c.kind.data_type();
+            if let Some((t0, k0, u0)) = by_name.insert(c.name, (table, t.clone(), c.unit)) {
+                assert_eq!((k0, u0), (t, c.unit), "{}: {t0} vs {table}", c.name);
             }
         }
     }

@@ -39,6 +39,14 @@ fn f64_col<'a>(b: &'a RecordBatch, name: &str) -> &'a [f64] {
         .as_primitive::<Float64Type>()
         .values()
 }
+/// A nullable f64 column (null: no value applies, never NaN).
+fn opt_col(b: &RecordBatch, name: &str) -> Vec<Option<f64>> {
+    b.column_by_name(name)
+        .unwrap()
+        .as_primitive::<Float64Type>()
+        .iter()
+        .collect()
+}
 fn u32_col<'a>(b: &'a RecordBatch, name: &str) -> &'a [u32] {
     b.column_by_name(name)
         .unwrap()
@@ -186,7 +194,7 @@ fn tables_read_back_with_units_and_equal_a_direct_solve() {
         let d = rebuild(di);
         assert_eq!(d, spec.design(di as u64).design, "row {di} rebuilds the design");
         let op = OperatingPoint {
-            theta: f64_col(&maps, "theta")[row],
+            theta: opt_col(&maps, "theta")[row].unwrap_or(f64::NAN),
             alpha: 0.0,
             beta: 0.0,
             input_speed: f64_col(&maps, "input_speed")[row],
@@ -221,7 +229,7 @@ fn tables_read_back_with_units_and_equal_a_direct_solve() {
 
     // Summaries agree with the map rows.
     let d_status = str_col(&designs, "status");
-    let best = f64_col(&designs, "efficiency_best");
+    let best = opt_col(&designs, "efficiency_best");
     for (i, st) in d_status.iter().enumerate() {
         let rows: Vec<usize> = (0..maps.num_rows()).filter(|r| map_idx[*r] == i as u64).collect();
         let effs: Vec<f64> = rows
@@ -241,8 +249,13 @@ fn tables_read_back_with_units_and_equal_a_direct_solve() {
                 "partial"
             }
         );
-        if !effs.is_empty() {
-            assert_eq!(best[i], effs.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        if effs.is_empty() {
+            assert_eq!(best[i], None, "no ok point: null, never NaN");
+        } else {
+            assert_eq!(
+                best[i],
+                Some(effs.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+            );
         }
     }
 }

@@ -2,7 +2,7 @@
 //! accessor that reads the value from a row), which gives both its schema and its rows.
 //!
 //! - `designs`: one row per design ([`DesignRow`]): every input parameter, ids, status and
-//!   summary metrics over the design's map points that solved `ok` (NaN when none did).
+//!   summary metrics over the design's map points that solved `ok` (null when none did).
 //! - `maps`: one row per (design, operating point) ([`MapRow`]).
 //! - `launches`: one row per (design, requested launch, time step) ([`LaunchRow`]): the key
 //!   columns then the vehicle module's [`step_columns`].
@@ -134,53 +134,53 @@ pub fn design_columns() -> &'static Table<Designs> {
                 "union (bitwise or) of the ok map points' warnings bitmasks",
                 |r: &DesignRow| r.summary.warnings,
             ),
-            Column::f64(
+            Column::opt_f64(
                 "efficiency_best",
                 "-",
-                "best map efficiency over ok points",
-                |r: &DesignRow| r.summary.efficiency_best,
+                "best map efficiency over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.efficiency_best),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "efficiency_mean",
                 "-",
-                "mean map efficiency over ok points",
-                |r: &DesignRow| r.summary.efficiency_mean,
+                "mean map efficiency over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.efficiency_mean),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "cr_min",
                 "-",
-                "smallest global slip coefficient over ok points",
-                |r: &DesignRow| r.summary.cr_min,
+                "smallest global slip coefficient over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.cr_min),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "cr_max",
                 "-",
-                "largest global slip coefficient over ok points",
-                |r: &DesignRow| r.summary.cr_max,
+                "largest global slip coefficient over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.cr_max),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "ratio_min",
                 "-",
-                "smallest actual ratio over ok points",
-                |r: &DesignRow| r.summary.ratio_min,
+                "smallest actual ratio over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.ratio_min),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "ratio_max",
                 "-",
-                "largest actual ratio over ok points",
-                |r: &DesignRow| r.summary.ratio_max,
+                "largest actual ratio over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.ratio_max),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "p0_max",
                 "Pa",
-                "largest Hertz pressure (either contact) over ok points",
-                |r: &DesignRow| r.summary.p0_max,
+                "largest Hertz pressure (either contact) over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.p0_max),
             ),
-            Column::f64(
+            Column::opt_f64(
                 "film_min",
                 "m",
-                "thinnest central film (either contact) over ok points",
-                |r: &DesignRow| r.summary.film_min,
+                "thinnest central film (either contact) over ok points (null when none)",
+                |r: &DesignRow| r.summary.value(r.summary.film_min),
             ),
         ]);
         for (i, l) in LAUNCHES.iter().enumerate() {
@@ -434,20 +434,20 @@ pub fn map_columns() -> &'static Table<Maps> {
                 "index of the point in the design's grid",
                 |r: &MapRow| r.point_index,
             ),
-            num(
+            Column::opt_f64(
                 "theta",
                 "rad",
-                "roller tilt θ (> 0 reduction); NaN if the ratio target is unreachable",
-                |r| r.point.theta.unwrap_or(f64::NAN),
+                "roller tilt θ (> 0 reduction); null if the ratio target is unreachable",
+                |r: &MapRow| r.point.theta,
             ),
-            num("theta_deg", "deg", "roller tilt θ in degrees", |r| {
-                r.point.theta.unwrap_or(f64::NAN).to_degrees()
+            Column::opt_f64("theta_deg", "deg", "roller tilt θ in degrees", |r: &MapRow| {
+                r.point.theta.map(f64::to_degrees)
             }),
-            num(
+            Column::opt_f64(
                 "ratio_target",
                 "-",
-                "grid's target ideal ratio (ratio grids), NaN for θ grids",
-                |r| r.point.ratio_target,
+                "grid's target ideal ratio (ratio grids), null for θ grids",
+                |r: &MapRow| Some(r.point.ratio_target).filter(|t| !t.is_nan()),
             ),
             num("ratio_ideal", "-", "Y_E/Y_S (Eq. 1)", |r| r.result.ratio_ideal),
             num("input_torque", "N·m", "torque into one cavity", |r| {
@@ -586,6 +586,14 @@ pub struct Summary {
     pub ratio_max: f64,
     pub p0_max: f64,
     pub film_min: f64,
+}
+
+impl Summary {
+    /// A metric over the ok points as its column holds it: null when no point solved ok
+    /// (the struct holds NaN there; a table never does).
+    pub fn value(&self, metric: f64) -> Option<f64> {
+        (self.points_ok > 0).then_some(metric)
+    }
 }
 
 /// Summarise a design's map results.
