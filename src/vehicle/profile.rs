@@ -149,11 +149,9 @@ impl Profile {
 
     /// Read a speed-time table: CSV with a header naming `time_s` and one of `speed_mps`,
     /// `speed_kmh` (comma separated; `#` lines are comments).
+    /// Bytes that are not UTF-8 are an error at their line, column and byte offset.
     pub fn from_csv(path: &Path) -> Result<Profile, VehicleError> {
-        let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = crate::fields::read_text(path)?;
         Self::from_csv_str(&text, &path.display().to_string())
     }
 
