@@ -171,10 +171,6 @@ fn names_a_field(msg: &str) -> bool {
         .any(|(i, name)| i + 1 < parts.len() && !name.is_empty() && !name.contains('\n'))
 }
 
-fn is_toml(text: &[u8]) -> bool {
-    std::str::from_utf8(text).is_ok_and(|t| t.parse::<toml::Table>().is_ok())
-}
-
 /// Check a rejection's message against the oracle; `file` is the name the case gave its text.
 fn judge_error(msg: &str, file: &str, text: &[u8], e: &Expect) -> Result<(), String> {
     if e.accept {
@@ -208,9 +204,11 @@ fn judge_error(msg: &str, file: &str, text: &[u8], e: &Expect) -> Result<(), Str
                 "a UTF-8 error without line, column and byte offset: {msg}"
             ));
         }
-    } else if !is_toml(text) {
+    } else if let Err(syntax) = toml::de::DeTable::parse(std::str::from_utf8(text).unwrap()) {
         if !has_location(msg, file) {
-            return Err(format!("a TOML syntax error without FILE:LINE:COLUMN: {msg}"));
+            return Err(format!(
+                "a TOML syntax error without FILE:LINE:COLUMN: {msg}\n(the syntax error: {syntax})"
+            ));
         }
     } else if !names_a_field(msg) {
         return Err(format!("the error names no field: {msg}"));
@@ -690,9 +688,9 @@ fn file_case<K: FileKind>(rng: &mut R, file: &str) -> FileCase {
             };
             let shown: String = key.chars().take(40).collect();
             case(
-                insert_line(&text, e.line + 1, &format!("{key} = 1.0")),
+                insert_line(&text, e.line + e.lines, &format!("{key} = 1.0")),
                 format!("unknown key {shown}… after {}", e.path),
-                Expect::reject(&[&shown]).at(file, line + 1),
+                Expect::reject(&[&shown]).at(file, line + e.lines),
             )
         }
         10 => {
@@ -2387,4 +2385,213 @@ fn flags() {
         exits[0], exits[1], exits[2]
     );
     fails.finish("flags", n);
+}
+
+// ---------------------------------------------------------------------------------------
+// Speed-profile CSV files (`tcvt accel --profile csv:FILE`).
+
+/// A CSV case: its bytes, what was done, whether it must be refused, and the line and
+/// column name a refusal must give.
+struct CsvCase {
+    bytes: Vec<u8>,
+    what: String,
+    reject: bool,
+    at: Option<(usize, &'static str)>,
+}
+
+fn csv_case(rng: &mut R) -> CsvCase {
+    let kmh = rng.random_bool(0.5);
+    let speed: &'static str = if kmh { "speed_kmh" } else { "speed_mps" };
+    let extra = rng.random_bool(0.2);
+    let header = match (rng.random_bool(0.7), extra) {
+        (true, false) => format!("time_s,{speed}"),
+        (false, false) => format!("{speed}, time_s"),
+        (_, true) => format!("time_s,grade,{speed}"),
+    };
+    let mut lines: Vec<String> = Vec::new();
+    if rng.random_bool(0.3) {
+        lines.push("# generated drive cycle".into());
+    }
+    lines.push(header.clone());
+    let ti = header.split(',').position(|c| c.trim() == "time_s").unwrap();
+    let n = rng.random_range(2..20);
+    let mut t = 0.0f64;
+    let mut rows = Vec::new();
+    for i in 0..n {
+        if i > 0 {
+            t += rng.random_range(0.1..5.0);
+        }
+        let v = rng.random_range(0.0..40.0) * if kmh { 3.6 } else { 1.0 };
+        let mut f = vec![String::new(); if extra { 3 } else { 2 }];
+        f[ti] = format!("{t}");
+        let vi = if extra { 2 } else { 1 - ti };
+        f[vi] = format!("{v}");
+        if extra {
+            f[1] = "0".into();
+        }
+        rows.push((lines.len(), vi));
+        lines.push(f.join(","));
+        if rng.random_bool(0.05) {
+            lines.push(String::new());
+        }
+    }
+    let render = |l: &[String]| l.join("\n") + "\n";
+    let valid = |what: &str, l: &[String]| CsvCase {
+        bytes: render(l).into_bytes(),
+        what: what.into(),
+        reject: false,
+        at: None,
+    };
+    let (row, vi) = *rows.choose(rng).unwrap();
+    let set = |l: &mut Vec<String>, col: usize, v: &str| {
+        let mut f: Vec<String> = l[row].split(',').map(String::from).collect();
+        f[col] = v.into();
+        l[row] = f.join(",");
+    };
+    match rng.random_range(0..10) {
+        0 | 1 => valid("valid", &lines),
+        2 | 3 => {
+            let big = if kmh { "600" } else { "150" };
+            let bad = *["nan", "-1", "inf", "1e400", "abc", "", big, "-0.5"]
+                .choose(rng)
+                .unwrap();
+            set(&mut lines, vi, bad);
+            CsvCase {
+                bytes: render(&lines).into_bytes(),
+                what: format!("{speed} = {bad:?} at line {}", row + 1),
+                reject: true,
+                at: Some((row + 1, speed)),
+            }
+        }
+        4 => {
+            let first = rows[0].0 == row;
+            let bad = if first {
+                *["1", "nan", "x", "-1"].choose(rng).unwrap()
+            } else {
+                *["0", "nan", "x", "-1", "inf"].choose(rng).unwrap()
+            };
+            set(&mut lines, ti, bad);
+            CsvCase {
+                bytes: render(&lines).into_bytes(),
+                what: format!("time_s = {bad:?} at line {}", row + 1),
+                reject: true,
+                at: Some((row + 1, "time_s")),
+            }
+        }
+        5 => {
+            lines[row] = lines[row].split(',').next().unwrap().to_string();
+            let col = if ti == 0 { speed } else { "time_s" };
+            CsvCase {
+                bytes: render(&lines).into_bytes(),
+                what: format!("a field missing at line {}", row + 1),
+                reject: true,
+                at: Some((row + 1, col)),
+            }
+        }
+        6 => {
+            let h = lines.iter().position(|l| *l == header).unwrap();
+            let (bad, col): (String, &'static str) = match rng.random_range(0..4) {
+                0 => (header.replace("time_s", "time"), "time_s"),
+                1 => (
+                    format!("{header},speed_{}", if kmh { "mps" } else { "kmh" }),
+                    "speed_",
+                ),
+                2 => (format!("{header},time_s"), "time_s"),
+                _ => (header.replace(speed, "speed"), "speed_"),
+            };
+            lines[h] = bad.clone();
+            CsvCase {
+                bytes: render(&lines).into_bytes(),
+                what: format!("header {bad:?}"),
+                reject: true,
+                at: Some((h + 1, col)),
+            }
+        }
+        7 => {
+            let keep = rows[0].0 + 1;
+            lines.truncate(keep);
+            CsvCase {
+                bytes: render(&lines).into_bytes(),
+                what: "one row".into(),
+                reject: true,
+                at: Some((keep, "rows")),
+            }
+        }
+        8 => {
+            let text = render(&lines);
+            let at = boundary(rng, &text);
+            CsvCase {
+                bytes: text[..at].as_bytes().to_vec(),
+                what: format!("truncated at byte {at}"),
+                reject: false,
+                at: None,
+            }
+        }
+        _ => {
+            let text = render(&lines);
+            let at = boundary(rng, &text);
+            let mut b = text.as_bytes()[..at].to_vec();
+            b.extend_from_slice(b"\xff");
+            b.extend_from_slice(&text.as_bytes()[at..]);
+            let l = line_of(&b, at);
+            CsvCase {
+                bytes: b,
+                what: format!("not UTF-8 at byte {at} (line {l})"),
+                reject: true,
+                at: Some((l, "byte offset")),
+            }
+        }
+    }
+}
+
+#[test]
+fn profile_csv_files() {
+    let mut rng = rng(6);
+    let n = (cases() / 10).max(20);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cycle.csv");
+    let file = path.display().to_string();
+    let mut fails = Failures::default();
+    let (mut accepted, mut rejected) = (0, 0);
+    for i in 0..n {
+        let c = csv_case(&mut rng);
+        std::fs::write(&path, &c.bytes).unwrap();
+        let out = catch_unwind(AssertUnwindSafe(|| tcvt::vehicle::Profile::from_csv(&path)));
+        let problem = match out {
+            Err(p) => Some(format!("PANIC: {}", panic_text(p))),
+            Ok(Ok(p)) => {
+                let (times, speeds) = match &p {
+                    tcvt::vehicle::Profile::Table { times, speeds } => (times, speeds),
+                    other => panic!("a CSV gave {other:?}"),
+                };
+                accepted += 1;
+                if c.reject {
+                    Some("accepted, but the file is invalid".into())
+                } else if times.iter().chain(speeds).any(|x| !x.is_finite()) || p.validate().is_err() {
+                    Some(format!("accepted a table that does not validate: {p:?}"))
+                } else {
+                    None
+                }
+            }
+            Ok(Err(e)) => {
+                rejected += 1;
+                let msg = e.to_string();
+                match c.at {
+                    _ if !msg.contains(&file) => Some(format!("the error does not name the file: {msg}")),
+                    Some((l, what)) if !(msg.contains(&format!("{file}:{l}")) && msg.contains(what)) => {
+                        Some(format!("the error does not name line {l} and {what:?}: {msg}"))
+                    }
+                    None if !msg.contains(&format!("{file}:")) => {
+                        Some(format!("the error names no line: {msg}"))
+                    }
+                    _ => None,
+                }
+            }
+        };
+        if let Some(p) = problem {
+            fails.add(i, &c.what, &c.bytes, p);
+        }
+    }
+    println!("fuzz csv: {accepted} accepted, {rejected} rejected");
+    fails.finish("profile csv", n);
 }
