@@ -2521,7 +2521,7 @@ fn csv_case(rng: &mut R) -> CsvCase {
             let text = render(&lines);
             let at = boundary(rng, &text);
             CsvCase {
-                bytes: text[..at].as_bytes().to_vec(),
+                bytes: text.as_bytes()[..at].to_vec(),
                 what: format!("truncated at byte {at}"),
                 reject: false,
                 at: None,
