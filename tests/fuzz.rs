@@ -37,6 +37,12 @@ fn seed() -> u64 {
         .unwrap_or(DEFAULT_SEED)
 }
 
+/// The backend of the end-to-end sweeps: `TCVT_FUZZ_BACKEND` (default cpu; gpu on a machine
+/// with one checks the f32 path's tables too).
+fn backend() -> String {
+    std::env::var("TCVT_FUZZ_BACKEND").unwrap_or_else(|_| "cpu".into())
+}
+
 fn cases() -> usize {
     std::env::var("TCVT_FUZZ_CASES")
         .ok()
@@ -2043,7 +2049,15 @@ fn accepted_sweeps_run_without_nan() {
         if rng.random_bool(0.3) {
             extra.extend(["--chunk", "1"]);
         }
-        let o = common::cpu_sweep(&file, &out, &extra).output().unwrap();
+        let o = common::tcvt()
+            .arg("sweep")
+            .arg(&file)
+            .arg("-o")
+            .arg(&out)
+            .args(["--backend", &backend()])
+            .args(&extra)
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         if !o.status.success() || err.contains("panicked") {
             fails.add(
@@ -2068,7 +2082,10 @@ fn accepted_sweeps_run_without_nan() {
             fails.add(tries, "tcvt sweep", text.as_bytes(), nan.join("\n"));
         }
     }
-    println!("fuzz end-to-end: {ran} sweeps run, {tables} Parquet files read back");
+    println!(
+        "fuzz end-to-end: {ran} sweeps run on {}, {tables} Parquet files read back",
+        backend()
+    );
     assert!(
         ran >= n,
         "only {ran} of {n} small sweeps generated in {tries} tries"
