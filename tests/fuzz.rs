@@ -13,7 +13,7 @@
 mod common;
 
 use arrow::array::AsArray;
-use arrow::datatypes::{DataType, Float32Type, Float64Type};
+use arrow::datatypes::{DataType, Float64Type};
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -476,18 +476,32 @@ fn line_of(text: &[u8], at: usize) -> usize {
 // Design and vehicle files.
 
 /// What a file kind knows about itself.
+/// A loader's verdict: refused (its message), or accepted (and an invariant the accepted
+/// value breaks, if any).
+type Outcome = Result<Result<(), String>, String>;
+
+fn outcome<T, E: std::fmt::Display>(r: Result<T, E>, ok: fn(&T) -> Result<(), String>) -> Outcome {
+    r.map(|v| ok(&v)).map_err(|e| e.to_string())
+}
+
 trait FileKind {
     const NAME: &'static str;
+    /// The built-in file, every field at its default.
+    fn default_text() -> String;
     /// A valid file with a few fields at random valid values.
     fn valid(rng: &mut R) -> String;
     /// The registry entry of a dotted path.
     fn info(path: &str) -> Option<FieldInfo>;
-    /// Entries serde fills in when absent.
-    fn optional(path: &str) -> bool;
-    /// Parse and check; Ok carries a description of what was accepted, or an invariant
-    /// broken by the accepted value.
-    fn parse(text: &str, file: &str) -> Result<Result<(), String>, String>;
-    fn load(path: &Path) -> Result<Result<(), String>, String>;
+    fn parse(text: &str, file: &str) -> Outcome;
+    fn load(path: &Path) -> Outcome;
+    /// Whether serde fills the entry in when absent: the built-in file loads without it.
+    fn optional(path: &str) -> bool {
+        let text = Self::default_text();
+        entries(&text)
+            .iter()
+            .filter(|e| e.path == path)
+            .any(|e| Self::parse(&remove_lines(&text, e.line, e.lines), "o").is_ok())
+    }
 }
 
 struct DesignFile;
@@ -530,6 +544,9 @@ fn vehicle_ok(v: &Vehicle) -> Result<(), String> {
 
 impl FileKind for DesignFile {
     const NAME: &'static str = "design.toml";
+    fn default_text() -> String {
+        Design::default().to_toml_string()
+    }
     fn valid(rng: &mut R) -> String {
         let mut d = Design::default();
         if rng.random_bool(0.3) {
@@ -552,39 +569,21 @@ impl FileKind for DesignFile {
     fn info(path: &str) -> Option<FieldInfo> {
         design::range_of(path).map(|f| f.info)
     }
-    fn optional(path: &str) -> bool {
-        // The fields serde defaults: those the built-in design still loads without.
-        static OPTIONAL: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
-        OPTIONAL
-            .get_or_init(|| {
-                let text = Design::default().to_toml_string();
-                entries(&text)
-                    .into_iter()
-                    .filter(|e| {
-                        Design::from_toml_str(&remove_lines(&text, e.line, e.lines), Path::new("o")).is_ok()
-                    })
-                    .map(|e| e.path)
-                    .collect()
-            })
-            .iter()
-            .any(|p| p == path)
+    fn parse(text: &str, file: &str) -> Outcome {
+        outcome(Design::from_toml_str(text, Path::new(file)), design_ok)
     }
-    fn parse(text: &str, file: &str) -> Result<Result<(), String>, String> {
-        Design::from_toml_str(text, Path::new(file))
-            .map(|d| design_ok(&d))
-            .map_err(|e| e.to_string())
-    }
-    fn load(path: &Path) -> Result<Result<(), String>, String> {
-        Design::load(path)
-            .map(|d| design_ok(&d))
-            .map_err(|e| e.to_string())
+    fn load(path: &Path) -> Outcome {
+        outcome(Design::load(path), design_ok)
     }
 }
 
 impl FileKind for VehicleFile {
     const NAME: &'static str = "vehicle.toml";
+    fn default_text() -> String {
+        DEFAULT_VEHICLE_TOML.to_string()
+    }
     fn valid(rng: &mut R) -> String {
-        let mut text = DEFAULT_VEHICLE_TOML.to_string();
+        let mut text = Self::default_text();
         for _ in 0..rng.random_range(0..5) {
             let es = entries(&text);
             let e = es.choose(rng).unwrap().clone();
@@ -598,31 +597,11 @@ impl FileKind for VehicleFile {
     fn info(path: &str) -> Option<FieldInfo> {
         tcvt::fields::find(vehicle::RANGES, path).map(|f| f.info)
     }
-    fn optional(path: &str) -> bool {
-        static OPTIONAL: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
-        OPTIONAL
-            .get_or_init(|| {
-                let text = DEFAULT_VEHICLE_TOML;
-                entries(text)
-                    .into_iter()
-                    .filter(|e| {
-                        Vehicle::from_toml_str(&remove_lines(text, e.line, e.lines), Path::new("o")).is_ok()
-                    })
-                    .map(|e| e.path)
-                    .collect()
-            })
-            .iter()
-            .any(|p| p == path)
+    fn parse(text: &str, file: &str) -> Outcome {
+        outcome(Vehicle::from_toml_str(text, Path::new(file)), vehicle_ok)
     }
-    fn parse(text: &str, file: &str) -> Result<Result<(), String>, String> {
-        Vehicle::from_toml_str(text, Path::new(file))
-            .map(|v| vehicle_ok(&v))
-            .map_err(|e| e.to_string())
-    }
-    fn load(path: &Path) -> Result<Result<(), String>, String> {
-        Vehicle::load(path)
-            .map(|v| vehicle_ok(&v))
-            .map_err(|e| e.to_string())
+    fn load(path: &Path) -> Outcome {
+        outcome(Vehicle::load(path), vehicle_ok)
     }
 }
 
@@ -796,7 +775,9 @@ fn file_case<K: FileKind>(rng: &mut R, file: &str) -> FileCase {
                 format!("{} = {new}", e.path),
                 Expect {
                     any: vec![e.path.clone(), "engine.".into()],
-                    ..Expect::reject(&[])
+                    // Torques need not increase: reversed, the curve is still valid.
+                    reject: !(pick == 4 && e.path == "engine.full_load_torque"),
+                    ..Default::default()
                 },
             )
         }
@@ -852,11 +833,7 @@ fn file_case<K: FileKind>(rng: &mut R, file: &str) -> FileCase {
 }
 
 /// Judge one parse outcome.
-fn judge(
-    out: std::thread::Result<Result<Result<(), String>, String>>,
-    file: &str,
-    c: &FileCase,
-) -> Result<bool, String> {
+fn judge(out: std::thread::Result<Outcome>, file: &str, c: &FileCase) -> Result<bool, String> {
     match out {
         Err(p) => Err(format!("PANIC: {}", panic_text(p))),
         Ok(Ok(Err(broken))) => Err(format!("accepted with an invariant broken: {broken}")),
@@ -1404,7 +1381,6 @@ fn sweep_case(rng: &mut R) -> SweepCase {
     let mut expect = Expect::accept();
     let mut bytes = None;
     let pick = rng.random_range(0..24);
-    let at = |i: usize| Expect::either().at(SWEEP_FILE, i + 1);
     match pick {
         0..=3 => {}
         // A value outside its range, or of the wrong type, in a numeric line.
@@ -1438,11 +1414,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                     }
                 }
                 what = format!("{field}: {bad}");
-                expect = Expect {
-                    reject: true,
-                    all: vec![field],
-                    ..at(i)
-                };
+                expect = refuse(field, i);
             }
         }
         // An empty list, a repeated value on an axis, a broken count.
@@ -1483,11 +1455,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                     }
                 };
                 what = format!("{field}: {done}");
-                expect = Expect {
-                    reject: true,
-                    all: vec![field],
-                    ..at(i)
-                };
+                expect = refuse(field, i);
             }
         }
         // A label that is not one, or a list where one value goes.
@@ -1516,11 +1484,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                     }
                 };
                 what = format!("{field}: {bad}");
-                expect = Expect {
-                    reject: true,
-                    all: vec![field],
-                    ..at(i)
-                };
+                expect = refuse(field, i);
             }
         }
         // An unknown key in a section that the file has.
@@ -1553,11 +1517,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
             if let Some(j) = end_of(&s, sec) {
                 s.lines.insert(j, raw(sec, &line));
                 what = format!("unknown key {} in [{sec}]", clip40(&line));
-                expect = Expect {
-                    reject: true,
-                    all: vec![name],
-                    ..at(j)
-                };
+                expect = refuse(name, j);
             }
         }
         // An axis given twice: quoted and under [axes.TABLE] (D8).
@@ -1591,9 +1551,8 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                 s.lines.insert(1, raw("", "base_file = \"missing.toml\""));
                 what = "base_file names a missing file".into();
                 expect = Expect {
-                    reject: true,
                     all: vec!["base_file".into(), "missing.toml".into()],
-                    ..at(1)
+                    ..refuse("base_file", 1)
                 };
             } else {
                 let inner = if key == "base_file" {
@@ -1654,11 +1613,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                     s.lines.retain(|l| !(l.section == "sample" && l.key == k));
                     s.lines.insert(h + 1, raw("sample", &format!("{k} = {v}")));
                     what = format!("sample.{k} = {v}");
-                    expect = Expect {
-                        reject: true,
-                        all: vec![format!("sample.{k}")],
-                        ..at(h + 1)
-                    };
+                    expect = refuse(format!("sample.{k}"), h + 1);
                 }
             } else {
                 s.lines.push(SLine::header("sample"));
@@ -1755,11 +1710,7 @@ fn sweep_case(rng: &mut R) -> SweepCase {
                 s.lines.retain(|l| !(l.section.is_empty() && l.key == k));
                 s.lines.insert(0, raw("", line));
                 what = line.into();
-                expect = Expect {
-                    reject: true,
-                    all: vec![name.into()],
-                    ..at(0)
-                };
+                expect = refuse(name, 0);
             }
         }
         // Bytes: truncated, garbage, not UTF-8; a line dropped or doubled.
@@ -1813,6 +1764,15 @@ fn sweep_case(rng: &mut R) -> SweepCase {
         bytes,
         what,
         expect,
+    }
+}
+
+/// The sweep must be refused, naming `field` at line `i` (0-based) of the sweep file.
+fn refuse(field: impl Into<String>, i: usize) -> Expect {
+    Expect {
+        reject: true,
+        all: vec![field.into()],
+        ..Expect::either().at(SWEEP_FILE, i + 1)
     }
 }
 
@@ -1986,21 +1946,11 @@ fn nan_columns(dir: &Path) -> (usize, Vec<String>) {
             files += 1;
             for b in common::read(&p) {
                 for (f, c) in b.schema().fields().iter().zip(b.columns()) {
-                    let n = match c.data_type() {
-                        DataType::Float64 => c
-                            .as_primitive::<Float64Type>()
-                            .iter()
-                            .flatten()
-                            .filter(|x| x.is_nan())
-                            .count(),
-                        DataType::Float32 => c
-                            .as_primitive::<Float32Type>()
-                            .iter()
-                            .flatten()
-                            .filter(|x| x.is_nan())
-                            .count(),
-                        _ => 0,
-                    };
+                    // Every float column is f64 (output::columns::Kind has no f32).
+                    assert!(!matches!(c.data_type(), DataType::Float32 | DataType::Float16));
+                    let nan =
+                        |a: &arrow::array::Float64Array| a.iter().flatten().filter(|x| x.is_nan()).count();
+                    let n = c.as_primitive_opt::<Float64Type>().map_or(0, nan);
                     if n > 0 {
                         bad.push(format!("{}: column {} has {n} NaN", p.display(), f.name()));
                     }
@@ -2224,6 +2174,18 @@ fn flag_args(rng: &mut R, flags: &[Flag], must_bad: bool) -> (Vec<String>, Vec<S
     (args, bad)
 }
 
+/// `FLAG=FILE` for a generated design file (valid or broken) written to `path`; a file the
+/// loader refuses is a bad input, named by its path. Returns the file's text.
+fn design_arg(rng: &mut R, path: &Path, flag: &str, args: &mut Vec<String>, bad: &mut Vec<String>) -> String {
+    let c = file_case::<DesignFile>(rng, "x");
+    std::fs::write(path, &c.bytes).unwrap();
+    args.push(format!("{flag}={}", path.display()));
+    if Design::load(path).is_err() {
+        bad.push(path.display().to_string());
+    }
+    String::from_utf8_lossy(&c.bytes).into_owned()
+}
+
 /// A tiny sweep for the flag cases: one design, three points.
 const TINY_SWEEP: &str = "name = \"tiny\"\n[grid]\ntheta_deg = [-20.0, 0.0, 20.0]\n";
 
@@ -2249,14 +2211,13 @@ fn flags() {
                 args.extend(a);
                 bad.extend(b);
                 if rng.random_bool(0.2) {
-                    let c = file_case::<DesignFile>(&mut rng, "x");
-                    let p = dir.path().join(format!("d{i}.toml"));
-                    std::fs::write(&p, &c.bytes).unwrap();
-                    args.push(format!("--design={}", p.display()));
-                    if Design::load(&p).is_err() {
-                        bad.push(p.display().to_string());
-                    }
-                    shown = String::from_utf8_lossy(&c.bytes).into_owned();
+                    shown = design_arg(
+                        &mut rng,
+                        &dir.path().join(format!("d{i}.toml")),
+                        "--design",
+                        &mut args,
+                        &mut bad,
+                    );
                 }
                 if bad.is_empty() {
                     args.push("--json".into());
@@ -2295,14 +2256,13 @@ fn flags() {
                     args.push(format!("--lubricant={l}"));
                 }
                 if rng.random_bool(0.5) {
-                    let c = file_case::<DesignFile>(&mut rng, "x");
-                    let p = dir.path().join(format!("d{i}.toml"));
-                    std::fs::write(&p, &c.bytes).unwrap();
-                    args.push(format!("--from={}", p.display()));
-                    if Design::load(&p).is_err() {
-                        bad.push(p.display().to_string());
-                    }
-                    shown = String::from_utf8_lossy(&c.bytes).into_owned();
+                    shown = design_arg(
+                        &mut rng,
+                        &dir.path().join(format!("d{i}.toml")),
+                        "--from",
+                        &mut args,
+                        &mut bad,
+                    );
                 }
             }
             16..=18 => {
