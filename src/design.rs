@@ -418,6 +418,32 @@ mod tests {
     }
 
     #[test]
+    fn a_wrong_type_names_its_field() {
+        let text = Design::default()
+            .to_toml_string()
+            .replace("disk_poisson = 0.3", "disk_poisson = { x = 1 }")
+            .replace(
+                "roller_rolling_radius = \"exact\"",
+                "roller_rolling_radius = \"Exact\"",
+            );
+        let e = Design::from_toml_str(&text, Path::new("d.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("field `geometry.roller_rolling_radius`") && e.contains("Exact"),
+            "{e}"
+        );
+        let text = text.replace("\"Exact\"", "\"exact\"");
+        let e = Design::from_toml_str(&text, Path::new("d.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("field `material.disk_poisson`: invalid type: map"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn unknown_field_is_rejected_with_its_name() {
         let text = Design::default()
             .to_toml_string()

@@ -557,29 +557,6 @@ mod tests {
     }
 
     #[test]
-    fn a_wrong_type_names_its_field() {
-        use crate::design::Design;
-        let text = Design::default()
-            .to_toml_string()
-            .replace("disk_poisson = 0.3", "disk_poisson = { x = 1 }")
-            .replace(
-                "roller_rolling_radius = \"exact\"",
-                "roller_rolling_radius = \"Exact\"",
-            );
-        let e = parse::<Design>(&text, "d.toml").unwrap_err().to_string();
-        assert!(
-            e.contains("field `geometry.roller_rolling_radius`") && e.contains("Exact"),
-            "{e}"
-        );
-        let text = text.replace("\"Exact\"", "\"exact\"");
-        let e = parse::<Design>(&text, "d.toml").unwrap_err().to_string();
-        assert!(
-            e.contains("field `material.disk_poisson`: invalid type: map"),
-            "{e}"
-        );
-    }
-
-    #[test]
     fn bounds_describe_their_openness() {
         let i = FieldInfo {
             field: "x",
