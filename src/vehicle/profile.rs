@@ -210,11 +210,9 @@ impl Profile {
     /// `speed_kmh` (comma separated; `#` lines are comments). FASTSim's cycle columns are
     /// read as well: `cycSecs` for `time_s`, `cycMps` for `speed_mps`; a `cycGrade` column
     /// must be 0 (road grade is not modelled) and `cycRoadType` is ignored.
+    /// Bytes that are not UTF-8 are an error at their line, column and byte offset.
     pub fn from_csv(path: &Path) -> Result<Profile, VehicleError> {
-        let text = std::fs::read_to_string(path).map_err(|e| VehicleError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = crate::fields::read_text(path)?;
         Self::from_csv_str(&text, &path.display().to_string())
     }
 
@@ -288,6 +286,8 @@ impl Profile {
                 s.parse::<f64>()
                     .map_err(|_| err(ln, format!("`{name}` = {s:?} is not a number")))
             };
+            let t = get(ti, cols[ti])?;
+            let given = get(vi, cols[vi])?;
             if f.len() != cols.len() {
                 return Err(err(
                     ln,
@@ -298,8 +298,6 @@ impl Profile {
                     ),
                 ));
             }
-            let t = get(ti, cols[ti])?;
-            let given = get(vi, cols[vi])?;
             if let Some(g) = grade {
                 let grade = get(g, "cycGrade")?;
                 if grade != 0.0 {
