@@ -23,7 +23,7 @@ use super::tables::{
     design_columns, launch_columns, map_columns, push_design_row, push_launch_row, push_map_row, summarise,
     LaunchCell,
 };
-use crate::batch::{BatchError, Job, Solver};
+use crate::batch::{BackendKind, BatchError, Job, Solver};
 use crate::design::Design;
 use crate::output::{read_batches, OutputError, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
@@ -559,7 +559,7 @@ fn solve_maps(
     on_slice: &mut dyn FnMut(f64, u64),
 ) -> Result<Vec<CavityResult>, SweepError> {
     let jobs = &plan.jobs;
-    let slice = if ctx.solver.backend_name() == "cpu" {
+    let slice = if ctx.solver.kind_for(jobs.len()) == BackendKind::Cpu {
         CPU_SLICE_JOBS_PER_THREAD * rayon::current_num_threads()
     } else {
         jobs.len().max(1)
