@@ -17,7 +17,7 @@ use tcvt::batch::{solve_cpu, solve_cpu_serial, Job, Solver};
 use tcvt::design::Design;
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline, ROOFLINE_TRANSCENDENTALS_PER_ITEM};
-use tcvt::physics::traction::{traction, traction_capacity, traction_reference, ContactState};
+use tcvt::physics::traction::{relative_error, traction, traction_reference, ContactState, Traction};
 use tcvt::physics::{OperatingPoint, SolverConfig, Status};
 
 /// exp/log-class operations per traction node (see the module doc).
@@ -114,13 +114,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let refs: Vec<_> = sample.par_iter().map(|s| traction_reference(lub, s)).collect();
     let mut integral_rel_error = 0.0f64;
     for (s, r) in sample.iter().zip(&refs) {
-        let t = traction(lub, s, rule);
-        let cap = traction_capacity(lub, s);
-        let e = ((t.fx - r.fx)
-            .abs()
-            .max((t.fy - r.fy).abs())
-            .max((t.mz - r.mz).abs() / s.b))
-            / cap;
+        let e = relative_error(lub, &traction(lub, s, rule), r, s);
         integral_rel_error = integral_rel_error.max(e);
     }
 
@@ -189,13 +183,12 @@ pub fn run(args: BenchArgs) -> Result<()> {
                 let idx = sample.iter().position(|x| std::ptr::eq(*x, s));
                 if let Some(j) = idx {
                     let r = &refs[j];
-                    let g = &out[k];
-                    let cap = traction_capacity(lub, s);
-                    let e = ((g.fx as f64 - r.fx).abs())
-                        .max((g.fy as f64 - r.fy).abs())
-                        .max((g.mz as f64 - r.mz).abs() / s.b)
-                        / cap;
-                    worst = worst.max(e);
+                    let g = Traction {
+                        fx: out[k].fx as f64,
+                        fy: out[k].fy as f64,
+                        mz: out[k].mz as f64,
+                    };
+                    worst = worst.max(relative_error(lub, &g, r, s));
                 }
             }
             gpu_integral_rel_error = Some(worst);
@@ -237,7 +230,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             "rule": format!("{} x {}", rule.n_angle, rule.n_radial),
             "integral_rel_error": integral_rel_error,
             "gpu_integral_rel_error": gpu_integral_rel_error,
-            "integral_error_reference": "traction_reference (1024 x 256), max |ΔF| / traction capacity",
+            "integral_error_reference": "traction_reference (1024 x 256), physics::traction::relative_error (|ΔF| / capacity, |ΔM| / (capacity · max(a, b))), as the README and the convergence tests",
             "cpu1_integrals_per_s": cpu1_i,
             "cpu_all_integrals_per_s": cpua_i,
             "gpu_integrals_per_s": gpu_integrals,

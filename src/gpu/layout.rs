@@ -4,7 +4,7 @@
 
 use super::GpuError;
 use crate::design::{Design, RollerRollingRadius};
-use crate::physics::contact::equivalent_modulus;
+use crate::physics::contact::material_modulus;
 use crate::physics::lubricant::pressure_viscosity_coefficient;
 use crate::physics::validity::composite_roughness;
 use crate::physics::{CavityResult, ContactResult, Losses, OperatingPoint, Status};
@@ -286,12 +286,7 @@ impl DesignGpu {
             roller_profile_radius: g.roller_profile_radius as f32,
             rolling_roller_radius: rolling as f32,
             theta_limit: d.theta_limit() as f32,
-            e_prime: equivalent_modulus(
-                m.disk_youngs_modulus,
-                m.disk_poisson,
-                m.roller_youngs_modulus,
-                m.roller_poisson,
-            ) as f32,
+            e_prime: material_modulus(m) as f32,
             eta0: l.eta0 as f32,
             ln_eta_inf: l.eta_inf.ln() as f32,
             ln_eta_ratio: (l.eta0 / l.eta_inf).ln() as f32,

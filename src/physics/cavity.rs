@@ -12,7 +12,7 @@
 //! validity limits of [`super::validity`] checked once at the end.
 
 use super::cam::{bearing_loss_torque, normal_loads};
-use super::contact::{equivalent_modulus, hertz, Hertz};
+use super::contact::{hertz, material_modulus, Hertz};
 use super::geometry::{cavity_geometry, Attitude, CavityGeometry};
 use super::kinematics::{input_contact, output_contact, output_speed, roller_speed, ContactKinematics};
 use super::lubricant::film_thickness;
@@ -400,12 +400,7 @@ fn solve_with_geometry(
     let r = design.geometry.cavity_radius;
     let nrc = design.rollers_per_cavity as f64;
     let m = &design.material;
-    let e_prime = equivalent_modulus(
-        m.disk_youngs_modulus,
-        m.disk_poisson,
-        m.roller_youngs_modulus,
-        m.roller_poisson,
-    );
+    let e_prime = material_modulus(m);
     let (q_e, q_s) = normal_loads(design, geo, op.input_torque);
     let t_bl = bearing_loss_torque(design, q_e, q_s);
     let setup_e = ContactSetup {

@@ -42,6 +42,16 @@ pub fn equivalent_modulus(e_a: f64, nu_a: f64, e_b: f64, nu_b: f64) -> f64 {
     2.0 / ((1.0 - nu_a * nu_a) / e_a + (1.0 - nu_b * nu_b) / e_b)
 }
 
+/// Eq. 21 for a design's disk and roller materials: the E' every contact of the cavity uses.
+pub fn material_modulus(m: &crate::design::Material) -> f64 {
+    equivalent_modulus(
+        m.disk_youngs_modulus,
+        m.disk_poisson,
+        m.roller_youngs_modulus,
+        m.roller_poisson,
+    )
+}
+
 /// Residual of the Hertz ellipticity relation for k and curvature ratio α_r ≥ 1:
 /// k² E − K − α_r (K − E); also returns K, E.
 fn ellipticity_residual(k: f64, alpha_r: f64) -> (f64, f64, f64) {

@@ -19,7 +19,7 @@
 
 use super::cam::normal_loads;
 use super::cavity::{CavityResult, OperatingPoint, Status};
-use super::contact::{equivalent_modulus, hertz};
+use super::contact::{hertz, material_modulus};
 use super::geometry::CavityGeometry;
 use crate::design::Design;
 
@@ -116,12 +116,7 @@ pub struct ContactSize {
 /// exactly as the solve makes them (Eq. 22, Hertz, Eq. 21).
 pub fn contact_sizes(design: &Design, geo: &CavityGeometry, torque: f64) -> [ContactSize; 2] {
     let m = &design.material;
-    let e_prime = equivalent_modulus(
-        m.disk_youngs_modulus,
-        m.disk_poisson,
-        m.roller_youngs_modulus,
-        m.roller_poisson,
-    );
+    let e_prime = material_modulus(m);
     let (q_e, q_s) = normal_loads(design, geo, torque);
     let size = |q: f64, rx: f64, ry: f64| {
         let h = hertz(q, rx, ry, e_prime);
