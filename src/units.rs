@@ -8,22 +8,22 @@
 use std::f64::consts::PI;
 
 /// rpm → rad/s: `rpm · π / 30`.
-pub fn rpm_to_rad_s(rpm: f64) -> f64 {
+pub const fn rpm_to_rad_s(rpm: f64) -> f64 {
     rpm * PI / 30.0
 }
 
 /// rad/s → rpm: `ω · 30 / π`.
-pub fn rad_s_to_rpm(omega: f64) -> f64 {
+pub const fn rad_s_to_rpm(omega: f64) -> f64 {
     omega * 30.0 / PI
 }
 
 /// km/h → m/s: `v / 3.6`.
-pub fn kmh_to_m_s(kmh: f64) -> f64 {
+pub const fn kmh_to_m_s(kmh: f64) -> f64 {
     kmh / 3.6
 }
 
 /// m/s → km/h: `v · 3.6`.
-pub fn m_s_to_kmh(v: f64) -> f64 {
+pub const fn m_s_to_kmh(v: f64) -> f64 {
     v * 3.6
 }
 

@@ -8,12 +8,12 @@
 
 use super::engine::EngineData;
 use super::launch::{StepRecord, TimeSeries};
-use super::motor::rad_s_to_rpm;
 use crate::physics::Status;
 use crate::plot::common::{
     chart, colorbar, e2s, legend, legend_height, mesh, series_color, title, write_both, ColorScale,
     DrawResult, Figure, Frame, LinePanels, Panel, Series, Swatch,
 };
+use crate::units::{m_s_to_kmh, rad_s_to_rpm};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -177,7 +177,7 @@ fn panels(
 }
 
 fn kmh(r: &StepRecord) -> f64 {
-    r.speed * 3.6
+    m_s_to_kmh(r.speed)
 }
 
 /// Write every figure into `dir`; returns the files written.

@@ -3,10 +3,11 @@
 //! (embedded in the binary: [`Profile::cycle`]).
 
 use super::VehicleError;
+use crate::units::kmh_to_m_s;
 use std::path::Path;
 
 /// 100 km/h [m/s].
-pub const KMH_100: f64 = 100.0 / 3.6;
+pub const KMH_100: f64 = kmh_to_m_s(100.0);
 
 /// The standard drive cycles shipped in `data/cycles/` (1 Hz speed traces from NREL FASTSim,
 /// Apache-2.0; see that folder's README, NOTICE and licence), embedded in the binary so a
@@ -259,9 +260,9 @@ impl Profile {
             )
         })?;
         let grade = only("cycGrade")?;
-        let (vi, scale, allowed) = match (either("speed_mps", "cycMps")?, only("speed_kmh")?) {
-            (Some(i), None) => (i, 1.0, "[0, 150) m/s"),
-            (None, Some(i)) => (i, 1.0 / 3.6, "[0, 540) km/h"),
+        let (vi, to_si, allowed) = match (either("speed_mps", "cycMps")?, only("speed_kmh")?) {
+            (Some(i), None) => (i, (|v| v) as fn(f64) -> f64, "[0, 150) m/s"),
+            (None, Some(i)) => (i, kmh_to_m_s as fn(f64) -> f64, "[0, 540) km/h"),
             (Some(_), Some(_)) => {
                 return Err(err(
                     hline,
@@ -307,7 +308,7 @@ impl Profile {
                     ));
                 }
             }
-            let v = given * scale;
+            let v = to_si(given);
             match times.last() {
                 None if t != 0.0 => {
                     return Err(err(
