@@ -38,10 +38,9 @@ fn rel(got: f64, want: f64) -> f64 {
 }
 
 /// Case b. The paper's chain always has the cavity carrying the driveline's own torque (clutch
-/// drag, driveshaft inertia) from the engine. Here, without preload, the cavity cannot carry
-/// that tiny cam load at all (gross slip), so the motor must also drag the driveline and its
-/// solo range ends earlier (about 304 rpm / 33 km/h). With a preload the cavity carries it
-/// and the paper's 318 rpm / 35 km/h come out. Both are checked, and reported.
+/// drag, driveshaft inertia) from the engine. The cavity carries it, through the overdrive at
+/// a massive slip without preload and at a small one with a preload, so the paper's 318 rpm /
+/// 35 km/h come out either way. Both are checked, and reported.
 #[test]
 fn case_b_motor_on_the_wheel_shaft() {
     let plain = &outcomes()[1].summary;
@@ -54,9 +53,14 @@ fn case_b_motor_on_the_wheel_shaft() {
     assert!(rel(rpm, 318.0) < 0.02, "motor alone until {rpm} rpm (paper 318)");
     assert!(rel(kmh, 35.0) < 0.02, "motor alone until {kmh} km/h (paper 35)");
     let rpm_plain = plain.motor_alone_until_rpm.unwrap();
+    let kmh_plain = plain.motor_alone_until_kmh.unwrap();
     assert!(
-        rpm_plain < rpm && rel(rpm_plain, 318.0) < 0.06,
-        "without preload: {rpm_plain} rpm"
+        rel(rpm_plain, 318.0) < 0.02,
+        "without preload: {rpm_plain} rpm (paper 318)"
+    );
+    assert!(
+        rel(kmh_plain, 35.0) < 0.02,
+        "without preload: {kmh_plain} km/h (paper 35)"
     );
     for s in [plain, pre] {
         assert!(

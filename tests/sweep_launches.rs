@@ -90,7 +90,7 @@ fn launch_tables_count_steps_carry_units_and_equal_a_direct_run() {
     for l in LAUNCHES {
         let st = strs(&designs, &format!("{l}_status"));
         assert!(
-            st[..2].iter().all(|s| s == "ok" || s == "infeasible"),
+            st[..2].iter().all(|s| s == "ok" || s == "trace_miss"),
             "{l}: {st:?}"
         );
         assert_eq!(st[2], "motor_never_runs", "{l}");
@@ -204,7 +204,7 @@ fn launch_tables_count_steps_carry_units_and_equal_a_direct_run() {
         );
         assert_eq!(
             strs(&designs, &format!("{l}_status"))[1],
-            if s.feasible { "ok" } else { "infeasible" }
+            s.status.as_str()
         );
         let rows: Vec<usize> = (0..launches.num_rows())
             .filter(|r| ids[*r] == d_ids[1] && lname[*r] == *l)

@@ -280,7 +280,7 @@ fn built_in_default_runs_and_dry_run_counts() {
     assert!(str_col(&designs, "status").iter().any(|s| s == "ok"));
     // The paper's launch ran for every design; the full-load one was not asked for.
     let paper = str_col(&designs, "paper_25s_status");
-    assert!(paper.iter().all(|s| s == "ok" || s == "infeasible"), "{paper:?}");
+    assert!(paper.iter().all(|s| s == "ok" || s == "trace_miss"), "{paper:?}");
     assert!(str_col(&designs, "full_load_100kmh_status")
         .iter()
         .all(|s| s == "not_requested"));

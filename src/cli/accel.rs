@@ -6,7 +6,8 @@ use clap::Args;
 use std::path::PathBuf;
 use tcvt::batch::{BackendChoice, Solver};
 use tcvt::design::Design;
-use tcvt::vehicle::launch::{run_launches, step_halving, LaunchCase};
+use tcvt::vehicle::cavity_map::write_map;
+use tcvt::vehicle::launch::{run_launches, step_halving, CavityModel, LaunchCase, LaunchName};
 use tcvt::vehicle::plot::{write_figures, Labeled};
 use tcvt::vehicle::series::write_series;
 use tcvt::vehicle::{Placement, Profile, Vehicle};
@@ -35,6 +36,12 @@ pub struct AccelArgs {
     /// Constant cam preload [N] added to the design's (the conical disc spring; 0 = design's).
     #[arg(long)]
     pub preload: Option<f64>,
+    /// Cavity model of the vehicle: `exact` (a cavity solve for every iteration of every
+    /// step; the paper's reproduction) or `map` (the design's cavity map, built once in one
+    /// batch solve and interpolated at every step: about 0.2 % on energies, far faster; the
+    /// map is written as cavity_map.parquet).
+    #[arg(long, value_enum, default_value_t = CavityModel::Exact)]
+    pub cavity: CavityModel,
     /// Batch backend for the cavity solves.
     #[arg(long, value_enum, default_value_t = BackendChoice::Auto)]
     pub backend: BackendChoice,
@@ -53,14 +60,13 @@ pub struct AccelArgs {
 }
 
 fn parse_profile(s: &str) -> Result<Profile> {
-    Ok(match s {
-        "paper" => Profile::paper(),
-        "full-load" | "full_load" => Profile::full_load(),
-        other => match other.strip_prefix("csv:") {
-            Some(file) => Profile::from_csv(std::path::Path::new(file))?,
-            None => bail!("--profile {other:?}: allowed values are paper, full-load, csv:FILE"),
-        },
-    })
+    if let Some(file) = s.strip_prefix("csv:") {
+        return Ok(Profile::from_csv(std::path::Path::new(file))?);
+    }
+    match s.parse::<LaunchName>() {
+        Ok(l) => Ok(l.profile()),
+        Err(_) => bail!("--profile {s:?}: allowed values are paper, full-load, csv:FILE"),
+    }
 }
 
 pub fn run(args: AccelArgs) -> Result<()> {
@@ -92,6 +98,7 @@ pub fn run(args: AccelArgs) -> Result<()> {
             placement,
             profile: profile.clone(),
             dt: args.dt,
+            cavity: args.cavity,
         })
         .collect();
     let solver = Solver::new(args.backend)?;
@@ -111,6 +118,7 @@ pub fn run(args: AccelArgs) -> Result<()> {
             ("placement".to_string(), case.placement.to_string()),
             ("profile".to_string(), args.profile.clone()),
             ("dt_s".to_string(), args.dt.to_string()),
+            ("cavity_model".to_string(), args.cavity.to_string()),
             ("backend".to_string(), solver.backend_name().to_string()),
             ("device".to_string(), solver.device_name()),
             ("design_toml".to_string(), design.to_toml_string()),
@@ -136,6 +144,18 @@ pub fn run(args: AccelArgs) -> Result<()> {
     } else {
         summaries.remove(0)
     };
+    // The map the vehicles ran on (one per design and powertrain range; here the one design).
+    if let Some(map) = outcomes.iter().find_map(|o| o.map.as_ref()) {
+        let pq = args.out.join("cavity_map.parquet");
+        let meta = vec![
+            ("backend".to_string(), solver.backend_name().to_string()),
+            ("device".to_string(), solver.device_name()),
+            ("map_solves".to_string(), map.solves().to_string()),
+            ("design_toml".to_string(), design.to_toml_string()),
+        ];
+        write_map(&pq, map, &meta).with_context(|| format!("writing {}", pq.display()))?;
+        files.push(pq);
+    }
     let sj = args.out.join("summary.json");
     std::fs::write(&sj, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("writing {}", sj.display()))?;
@@ -207,6 +227,28 @@ fn print_summary(s: &tcvt::vehicle::LaunchSummary, halving: Option<&tcvt::vehicl
         s.engine_overspeed_steps,
         s.unmet_demand_steps,
         s.not_converged_steps
+    );
+    println!(
+        "trace miss              {:.3} km/h, distance {:.2e}, {} steps behind: {}",
+        s.trace_miss_speed_kmh,
+        s.trace_miss_distance_fraction,
+        s.steps_behind,
+        s.status.as_str()
+    );
+    for run in &s.limited_runs {
+        println!(
+            "  limited               {:.2}-{:.2} s ({:.2}-{:.2} km/h): {} step(s), {}",
+            run.from_s,
+            run.to_s,
+            run.from_kmh,
+            run.to_kmh,
+            run.steps,
+            run.limit.as_str()
+        );
+    }
+    println!(
+        "cavity model            {} ({} solves in the launch, {} for its map)",
+        s.cavity_model, s.cavity_solves, s.map_solves
     );
     println!("energy balance residual {:.3e} J", s.energy_residual_j);
     if let Some(h) = halving {

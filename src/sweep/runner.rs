@@ -7,6 +7,8 @@
 //! DIR/maps/chunk=000012/part-0.parquet        map rows of chunk 12
 //! DIR/launches/chunk=000012/part-0.parquet    launch time series of chunk 12 (only when the
 //!                                             sweep asks for launches)
+//! DIR/vehicle_maps/chunk=000012/part-0.parquet the cavity maps chunk 12's launches ran on
+//!                                             (launches on `[vehicle] cavity = "map"`)
 //! DIR/designs/chunk=000012/part-0.parquet     design rows of chunk 12 (written last: the
 //!                                             chunk's completion marker)
 //! DIR/designs.parquet                         all design rows, assembled at the end
@@ -17,7 +19,7 @@
 //! chunks `c` with `c mod N = K − 1`. Memory is bounded by one chunk (designs × points
 //! results) whatever the sweep size.
 
-use super::generate::{Generated, PointSpec};
+use super::generate::{id_hex, Generated, PointSpec};
 use super::spec::{launch_profile, SpecError, SweepSpec, LAUNCHES};
 use super::tables::{
     design_columns, launch_columns, push_design_row, push_launch_row, push_map_row, summarise, LaunchCell,
@@ -27,7 +29,8 @@ use crate::batch::{BatchError, Job, Solver};
 use crate::design::Design;
 use crate::output::{read_batches, OutputError, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
-use crate::vehicle::launch::{run_launches, LaunchCase, LaunchOutcome};
+use crate::vehicle::cavity_map::{push_map_rows, CavityMap, MAP_NODE_COLUMNS};
+use crate::vehicle::launch::{run_launches, CavityModel, LaunchCase, LaunchOutcome};
 use crate::vehicle::motor::{rad_s_to_rpm, Motor};
 use crate::vehicle::{Vehicle, VehicleError};
 use std::collections::HashMap;
@@ -163,6 +166,11 @@ pub fn maps_path(out: &Path, c: u64) -> PathBuf {
     out.join("maps").join(chunk_dir(c)).join("part-0.parquet")
 }
 
+/// `DIR/vehicle_maps/chunk=NNNNNN/part-0.parquet`.
+pub fn vehicle_maps_path(out: &Path, c: u64) -> PathBuf {
+    out.join("vehicle_maps").join(chunk_dir(c)).join("part-0.parquet")
+}
+
 /// `DIR/designs/chunk=NNNNNN/part-0.parquet`.
 pub fn designs_chunk_path(out: &Path, c: u64) -> PathBuf {
     out.join("designs").join(chunk_dir(c)).join("part-0.parquet")
@@ -196,6 +204,7 @@ pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &
         placement: pt.placement,
         profile: launch_profile(launch)?,
         dt: spec.launch_dt,
+        cavity: spec.launch_cavity,
     })
 }
 
@@ -280,8 +289,8 @@ pub fn file_metadata(
                 "none requested".into()
             } else {
                 format!(
-                    "{:?}, dt {} s, default vehicle (data/vehicle.toml) with each design's motor",
-                    spec.launches, spec.launch_dt
+                    "{:?}, dt {} s, cavity model {}, default vehicle (data/vehicle.toml) with each design's motor",
+                    spec.launches, spec.launch_dt, spec.launch_cavity
                 )
             },
         ),
@@ -390,6 +399,7 @@ pub fn run(
         for p in [
             maps_path(out, c),
             launches_path(out, c),
+            vehicle_maps_path(out, c),
             designs_chunk_path(out, c),
         ] {
             let t = tmp_of(&p);
@@ -596,6 +606,16 @@ fn run_chunk(
         }
         sum.launch_rows += launches.rows();
         launches.finish()?;
+        if spec.launch_cavity == CavityModel::Map {
+            write_vehicle_maps(
+                &vehicle_maps_path(out, c),
+                &gens,
+                &cells,
+                nl,
+                &outcomes,
+                launches_meta,
+            )?;
+        }
     }
     let mut maps = TableWriter::create(&maps_path(out, c), MAP_COLUMNS, maps_meta)?;
     let mut designs = TableWriter::create(&designs_chunk_path(out, c), design_columns(), designs_meta)?;
@@ -624,6 +644,67 @@ fn run_chunk(
     designs.finish()?;
     sum.write += tw.elapsed();
     Ok(())
+}
+
+/// The chunk's vehicle maps, each once (maps are shared by the launches on the same cavity and
+/// powertrain range), keyed by the cavity and the map's torque range.
+fn write_vehicle_maps(
+    path: &Path,
+    gens: &[Generated],
+    cells: &[Result<usize, &'static str>],
+    nl: usize,
+    outcomes: &[LaunchOutcome],
+    meta: &[(String, String)],
+) -> Result<(), SweepError> {
+    let meta: Vec<(String, String)> = meta
+        .iter()
+        .map(|(k, v)| match k.as_str() {
+            "table" => (k.clone(), "vehicle_maps".to_string()),
+            _ => (k.clone(), v.clone()),
+        })
+        .collect();
+    let mut w = TableWriter::create(path, vehicle_maps_columns(), &meta)?;
+    let mut seen: Vec<&std::sync::Arc<CavityMap>> = Vec::new();
+    for (gi, g) in gens.iter().enumerate() {
+        for cell in &cells[gi * nl..(gi + 1) * nl] {
+            let Some(map) = cell.ok().and_then(|j| outcomes[j].map.as_ref()) else {
+                continue;
+            };
+            if seen.iter().any(|m| std::sync::Arc::ptr_eq(m, map)) {
+                continue;
+            }
+            seen.push(map);
+            let (id, t_max) = (id_hex(g.cavity_id), map.torque_max());
+            push_map_rows(&mut w, map, &|row| {
+                row.str(&id).f64(t_max);
+            });
+        }
+    }
+    w.finish()?;
+    Ok(())
+}
+
+/// Columns of `vehicle_maps`: the cavity and the map's torque range, then the map's nodes.
+fn vehicle_maps_columns() -> &'static [crate::output::ColumnSpec] {
+    static COLS: std::sync::OnceLock<Vec<crate::output::ColumnSpec>> = std::sync::OnceLock::new();
+    COLS.get_or_init(|| {
+        let mut c = vec![
+            crate::output::ColumnSpec::new(
+                "cavity_id",
+                crate::output::Kind::Str,
+                "",
+                "cavity (see designs.parquet)",
+            ),
+            crate::output::ColumnSpec::new(
+                "map_torque_max",
+                crate::output::Kind::F64,
+                "N*m",
+                "the map's largest torque into one cavity (a p1/p2 motor widens it)",
+            ),
+        ];
+        c.extend_from_slice(MAP_NODE_COLUMNS);
+        c
+    })
 }
 
 /// Concatenate the per-chunk design rows into `DIR/designs.parquet`, one chunk in memory

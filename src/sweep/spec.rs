@@ -12,6 +12,7 @@
 //! [vehicle]                         # optional: powertrain parameters carried per design
 //! placement = "p3_driveshaft"       # none | p1_engine | p2_cvt_input | p3_driveshaft | p4_wheels
 //! motor = { power = 14400.0, max_speed_rpm = 900.0, lambda = 4.0 }
+//! cavity = "map"                    # the launches' cavity model: map (default) | exact
 //! [axes]                            # product of the discrete axes (last varies fastest)
 //! "geometry.cavity_radius" = { linear = [0.035, 0.045], count = 5 }
 //! "geometry.half_cone_angle_deg" = [55.0, 60.0, 65.0]
@@ -98,11 +99,11 @@ pub const LAUNCHES: &[&str] = &["paper_25s", "full_load_100kmh"];
 
 /// The speed profile of a launch name of [`LAUNCHES`].
 pub fn launch_profile(name: &str) -> Option<crate::vehicle::Profile> {
-    match name {
-        "paper_25s" => Some(crate::vehicle::Profile::paper()),
-        "full_load_100kmh" => Some(crate::vehicle::Profile::full_load()),
-        _ => None,
-    }
+    LAUNCHES
+        .contains(&name)
+        .then(|| name.parse::<crate::vehicle::launch::LaunchName>().ok())
+        .flatten()
+        .map(|l| l.profile())
 }
 
 /// Default launch time step [s] (`[vehicle] dt`).
@@ -247,6 +248,8 @@ pub struct SweepSpec {
     pub launches: Vec<String>,
     /// Launch time step [s].
     pub launch_dt: f64,
+    /// The launches' cavity model (`[vehicle] cavity`, default map).
+    pub launch_cavity: crate::vehicle::launch::CavityModel,
     /// Discrete axes in iteration order: cavity axes first, powertrain axes last; the last
     /// varies fastest.
     pub axes: Vec<Axis>,
@@ -850,6 +853,7 @@ impl SweepSpec {
         // Vehicle.
         let mut launches = Vec::new();
         let mut launch_dt = DEFAULT_LAUNCH_DT;
+        let mut launch_cavity = crate::vehicle::launch::CavityModel::Map;
         if let Some(vv) = doc.get("vehicle") {
             let t = vv.get_ref().as_table().ok_or_else(|| {
                 ctx.err(
@@ -897,6 +901,19 @@ impl SweepSpec {
                         check_value(&ctx, v.span(), &field, n, &LAUNCH_DT, false)?;
                         launch_dt = n;
                     }
+                    "cavity" => {
+                        launch_cavity = match v.get_ref().as_str() {
+                            Some("map") => crate::vehicle::launch::CavityModel::Map,
+                            Some("exact") => crate::vehicle::launch::CavityModel::Exact,
+                            _ => {
+                                return Err(ctx.err(
+                                    v.span(),
+                                    &field,
+                                    "allowed values are \"map\" (the design's cavity map, default) and \"exact\" (a cavity solve per step iteration)",
+                                ))
+                            }
+                        };
+                    }
                     "motor.power" | "motor.max_speed_rpm" | "motor.lambda" => {
                         let (target, r) = resolve_target(&key).expect("motor keys resolve");
                         let r = r.expect("motor keys have ranges");
@@ -910,7 +927,7 @@ impl SweepSpec {
                         return Err(ctx.err(
                             kspan,
                             &field,
-                            "unknown vehicle key: allowed are placement, launches, dt [s], motor.power [W], motor.max_speed_rpm [rpm], motor.lambda [-]",
+                            "unknown vehicle key: allowed are placement, launches, dt [s], cavity (map | exact), motor.power [W], motor.max_speed_rpm [rpm], motor.lambda [-]",
                         ))
                     }
                 }
@@ -1077,6 +1094,7 @@ impl SweepSpec {
             base_powertrain: base_pt,
             launches,
             launch_dt,
+            launch_cavity,
             axes,
             sampled,
             sample,

@@ -146,9 +146,10 @@ pub fn design_columns() -> &'static [ColumnSpec] {
                 Kind::Str,
                 "",
                 leak(format!(
-                    "launch {l}: ok (no engine overload, overspeed or unmet demand), infeasible \
-                     (some such steps), motor_never_runs / invalid_case (rejected before running), \
-                     not_requested; the other {l}_* columns are null unless ok or infeasible"
+                    "launch {l}: ok (within the trace-miss tolerances: speed 1 m/s, distance \
+                     0.1 %), trace_miss (beyond them), engine_overspeed, motor_never_runs / \
+                     invalid_case (rejected before running), not_requested; the other {l}_* \
+                     columns are null unless the launch ran"
                 )),
             ));
             for (name, kind, unit, what) in LAUNCH_METRICS {
@@ -234,7 +235,7 @@ const LAUNCH_METRICS: &[(&str, Kind, &str, &str)] = &[
         "engine_overload_steps",
         Kind::OptU32,
         "-",
-        "steps asking more than full-load torque",
+        "steps the engine could not carry (run at full load, behind the trace)",
     ),
     (
         "unmet_demand_steps",
@@ -242,6 +243,19 @@ const LAUNCH_METRICS: &[(&str, Kind, &str, &str)] = &[
         "-",
         "steps with wheel torque not delivered",
     ),
+    (
+        "trace_miss_speed_kmh",
+        Kind::OptF64,
+        "km/h",
+        "largest speed deficit against the trace",
+    ),
+    (
+        "trace_miss_distance_fraction",
+        Kind::OptF64,
+        "-",
+        "distance deficit over the trace's distance",
+    ),
+    ("steps_behind", Kind::OptU32, "-", "steps behind the trace"),
 ];
 
 /// What a design's row says about one launch of [`LAUNCHES`].
@@ -556,8 +570,7 @@ pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary, launches
         row.str(match cell {
             LaunchCell::NotRequested => "not_requested",
             LaunchCell::Rejected(why) => why,
-            LaunchCell::Ran(l) if l.feasible => "ok",
-            LaunchCell::Ran(_) => "infeasible",
+            LaunchCell::Ran(l) => l.status.as_str(),
         });
         let n = |f: fn(&LaunchSummary) -> usize| l.map(|l| f(l).min(u32::MAX as usize) as u32);
         let x = |f: fn(&LaunchSummary) -> Option<f64>| l.and_then(f);
@@ -575,6 +588,9 @@ pub fn push_design_row(w: &mut TableWriter, g: &Generated, s: &Summary, launches
             .opt_u32(n(|l| l.gross_slip_steps))
             .opt_u32(n(|l| l.cavity_not_ok_steps))
             .opt_u32(n(|l| l.engine_overload_steps))
-            .opt_u32(n(|l| l.unmet_demand_steps));
+            .opt_u32(n(|l| l.unmet_demand_steps))
+            .opt_f64(x(|l| Some(l.trace_miss_speed_kmh)))
+            .opt_f64(x(|l| Some(l.trace_miss_distance_fraction)))
+            .opt_u32(n(|l| l.steps_behind));
     }
 }

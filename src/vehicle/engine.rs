@@ -68,18 +68,30 @@ impl EngineData {
     }
 
     /// Fuel rate [g/s] at `omega` [rad/s] and brake torque `torque` [N·m] (bilinear,
-    /// clamped to the map; a negative torque, engine braking, is fuel cut: 0).
+    /// clamped to the map; a negative torque, engine braking, is fuel cut: 0). Interpolates
+    /// the two speed rows around `omega` only (no allocation: it runs every vehicle step).
     pub fn fuel_rate(&self, omega: f64, torque: f64) -> f64 {
         if torque < 0.0 {
             return 0.0;
         }
         let rpm = omega * 30.0 / std::f64::consts::PI;
-        let col: Vec<f64> = self
-            .fuel_map_g_per_s
-            .iter()
-            .map(|row| interp(&self.fuel_map_torque, row, torque))
-            .collect();
-        interp(&self.fuel_map_speed_rpm, &col, rpm)
+        let (xs, rows) = (&self.fuel_map_speed_rpm, &self.fuel_map_g_per_s);
+        let n = xs.len();
+        let row = |i: usize| interp(&self.fuel_map_torque, &rows[i], torque);
+        if n == 0 {
+            return 0.0;
+        }
+        if rpm <= xs[0] {
+            return row(0);
+        }
+        if rpm >= xs[n - 1] {
+            return row(n - 1);
+        }
+        // The same cell and weight as `interp` over the speed column.
+        let i = xs.partition_point(|&v| v <= rpm).clamp(1, n - 1);
+        let f = (rpm - xs[i - 1]) / (xs[i] - xs[i - 1]);
+        let (a, b) = (row(i - 1), row(i));
+        a + f * (b - a)
     }
 
     /// Largest power on the full-load curve [W] and its speed [rad/s].

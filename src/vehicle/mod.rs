@@ -9,13 +9,15 @@
 //! | [`motor`] | section 3-4 induction motor, placements |
 //! | [`control`] | ratio control (θ from engine power and speed, with slip) |
 //! | [`profile`] | the paper's 25-s launch, full-load launch, CSV speed-time table |
-//! | [`launch`] | lockstep batch of launches over the batch solver, summaries |
+//! | [`launch`] | lockstep batch of launches (step plan, closing, trace following, summaries) |
+//! | [`cavity_map`] | a design's cavity map: the vehicle's fast cavity model |
 //! | [`series`] | the time series table (Parquet columns with units) |
 //! | [`plot`] | figures 5-7 of the paper and the CVT state over speed |
 //!
 //! The default vehicle is `data/vehicle.toml` (Table 2, Eq. 24 constants, the paper's motor,
 //! a documented gasoline engine), embedded in the binary; copy it to make your own.
 
+pub mod cavity_map;
 pub mod control;
 pub mod driveline;
 pub mod engine;
@@ -29,7 +31,9 @@ pub mod series;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-pub use launch::{run_launches, step_halving, LaunchCase, LaunchOutcome, LaunchSummary, TimeSeries};
+pub use launch::{
+    run_launches, step_halving, CavityModel, LaunchCase, LaunchName, LaunchOutcome, LaunchSummary, TimeSeries,
+};
 pub use motor::Placement;
 pub use profile::Profile;
 

@@ -11,6 +11,18 @@ pub const SERIES_COLUMNS: &[ColumnSpec] = &[
     ColumnSpec::new("time", Kind::F64, "s", "time"),
     ColumnSpec::new("speed", Kind::F64, "m/s", "vehicle speed V_Car"),
     ColumnSpec::new("speed_kmh", Kind::F64, "km/h", "vehicle speed V_Car"),
+    ColumnSpec::new(
+        "trace_speed",
+        Kind::F64,
+        "m/s",
+        "speed the trace asks for (full-load launch: its own speed)",
+    ),
+    ColumnSpec::new(
+        "speed_deficit",
+        Kind::F64,
+        "m/s",
+        "trace speed - achieved speed (0 on the trace)",
+    ),
     ColumnSpec::new("accel", Kind::F64, "m/s^2", "vehicle acceleration"),
     ColumnSpec::new("road_load", Kind::F64, "N", "Eq. 24 road load"),
     ColumnSpec::new("omega_2", Kind::F64, "rad/s", "engine crank speed"),
@@ -124,7 +136,8 @@ pub const SERIES_COLUMNS: &[ColumnSpec] = &[
         "step_status",
         Kind::Str,
         "",
-        "ok, engine_overload, engine_overspeed, unmet_demand, not_converged",
+        "ok, engine_overload (engine at full load, behind the trace), engine_overspeed, \
+         unmet_demand (ran on what reached the wheels, behind the trace), not_converged",
     ),
     ColumnSpec::new(
         "motor_alone",
@@ -132,7 +145,12 @@ pub const SERIES_COLUMNS: &[ColumnSpec] = &[
         "",
         "the motor covers all its shaft asks for",
     ),
-    ColumnSpec::new("iterations", Kind::U32, "-", "cavity solves in this step"),
+    ColumnSpec::new(
+        "iterations",
+        Kind::U32,
+        "-",
+        "cavity solves (exact model) or map evaluations (map model) in this step",
+    ),
 ];
 
 /// Push one step's values, in [`SERIES_COLUMNS`] order, onto a row (after any key columns
@@ -141,6 +159,8 @@ pub fn push_step(row: &mut Row<'_>, r: &StepRecord) {
     row.f64(r.time)
         .f64(r.speed)
         .f64(r.speed * 3.6)
+        .f64(r.trace_speed)
+        .f64(r.speed_deficit())
         .f64(r.accel)
         .f64(r.road_load);
     for v in r.omega {

@@ -1,0 +1,981 @@
+//! The cavity map: a design's cavity, solved once over a grid of operating points, as the
+//! vehicle's cavity model (`--cavity map`). A launch step interpolates the ratio, the
+//! efficiency and the slip cr from it and inverts it for the tilt θ and the input torque with
+//! no solver call (docs/launch.md has the grid, its error against the exact model and the
+//! cost).
+//!
+//! # Grid
+//! - **Ratio axis** `u = ln ρ_ideal`, uniform over the design's ratio range (ρ_min at +θ_lim
+//!   to ρ_max at −θ_lim; θ of every node by the geometry, Eq. 1). The ratio control asks for an
+//!   ideal ratio, so the cell is found in O(1) and θ follows from a Newton step on the
+//!   geometry (to round-off, like the exact model's bisection).
+//! - **Speed axis** `ln ω_in`, uniform between the slowest and fastest input-disk speeds the
+//!   vehicles can ask for (engine idle to maximum speed, through the input reduction).
+//! - **Torque axis** per (θ, ω) line, graded from that line's **boundary** `T_lo` (the lightest
+//!   load the cavity still carries: below it the solver finds `gross_slip`, or `no_load`
+//!   with a preload) to `T_max` (the most the powertrain can put into one cavity):
+//!   `T_k = T_lo (T_max/T_lo)^{(k/(n−1))²}`, so the nodes crowd into the light-load /
+//!   mass-slip region where cr changes fastest. The boundary is located per line by a
+//!   bracketing search of [`BOUNDARY_ROUNDS`] batch solves (all lines of all designs in each).
+//!
+//! # Interpolation
+//! In the boundary-fitted coordinate `z = (ln(T/T_lo)/ln(T_max/T_lo))^{1/2}` (0 at the
+//! boundary, 1 at T_max, uniform at the nodes): monotone cubic Hermite (PCHIP,
+//! Fritsch-Carlson) along z, bilinear in (u, ln ω), with `T_lo` itself interpolated bilinearly
+//! in `ln T_lo`. Two fields are interpolated: cr and `q = T_in η` (the output power over the
+//! input speed, T_out · ratio). q grows with the input torque at every node, and PCHIP and the
+//! convex bilinear blend keep it growing between nodes, so the torque inversion of a step
+//! (find T_in for a wanted T_out) has one root. From them: ratio = (1 − cr) ρ_ideal,
+//! T_out = q / ratio, η = q / T_in, ω_out = ratio ω_in.
+//!
+//! # Sign
+//! The torque axis is signed: a map holds one graded branch per sign of the input torque.
+//! Today only the driving branch (T > 0) is built: the solver answers `no_load` for T ≤ 0.
+//! Reverse power flow (regenerative braking, engine braking through the cavity) adds the
+//! T < 0 branch with its own boundary and grading, mirrored.
+
+use crate::batch::{BatchError, Job, Solver};
+use crate::design::Design;
+use crate::output::{ColumnSpec, Kind, OutputError, Row, TableWriter};
+use crate::physics::{CavityResult, OperatingPoint, Status};
+use crate::vehicle::control::{ideal_ratio, ratio_limits, theta_for_ideal_ratio};
+use crate::vehicle::launch::LaunchCase;
+use crate::vehicle::motor::Placement;
+use std::path::Path;
+
+/// Nodes on the ratio axis.
+pub const N_RATIO: usize = 17;
+/// Stretch of the ratio axis: node spacing at the ends (1 − A) times the uniform one (the
+/// slip changes fastest near the tilt limits).
+const STRETCH: f64 = 0.6;
+
+/// Ratio-axis coordinate: index fraction x ∈ [0, 1] → fraction of the u range.
+fn stretch(x: f64) -> f64 {
+    x - STRETCH * (2.0 * std::f64::consts::PI * x).sin() / (2.0 * std::f64::consts::PI)
+}
+
+/// The inverse of [`stretch`] (Newton; the map is monotone with slope ≥ 1 − A).
+fn unstretch(y: f64) -> f64 {
+    let y = y.clamp(0.0, 1.0);
+    let mut x = y;
+    for _ in 0..20 {
+        let g = stretch(x) - y;
+        if g.abs() < 1e-15 {
+            break;
+        }
+        let dg = 1.0 - STRETCH * (2.0 * std::f64::consts::PI * x).cos();
+        x = (x - g / dg).clamp(0.0, 1.0);
+    }
+    x
+}
+/// Nodes on the speed axis.
+pub const N_SPEED: usize = 6;
+/// Nodes on each line's torque axis (the boundary is the first).
+pub const N_TORQUE: usize = 16;
+/// Probes of the boundary search: the first round spans [T_max·[`FLOOR`], T_max], each later
+/// round probes inside the bracket the previous one left.
+pub const BOUNDARY_PROBES: [usize; BOUNDARY_ROUNDS] = [8, 6, 6];
+/// Batch solves that locate the boundaries.
+pub const BOUNDARY_ROUNDS: usize = 3;
+/// Lightest load the map resolves, as a fraction of T_max (below it a line that is `ok` all
+/// the way down keeps its lightest node's values).
+pub const FLOOR: f64 = 1e-4;
+/// Margin of T_max over the most the powertrain can put into one cavity.
+const TORQUE_MARGIN: f64 = 1.25;
+
+/// What a map must cover: a design and the range of its operating points. Two launches on
+/// the same design and powertrain ask for the same map (the request depends on the case
+/// alone, so a map and everything run on it reproduce whatever batch the launch ran in).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapRequest {
+    pub design: Design,
+    /// Input-disk speed range [rad/s].
+    pub speed_min: f64,
+    pub speed_max: f64,
+    /// Largest torque into one cavity [N·m].
+    pub torque_max: f64,
+}
+
+impl MapRequest {
+    /// The range a launch can reach: the input disk between engine idle and maximum speed,
+    /// the torque up to the engine's full-load torque plus a motor on the crank or on the CVT
+    /// input at its limit, all through the input reduction, with a margin, rounded up to a
+    /// step of 2^(1/4).
+    pub fn for_case(case: &LaunchCase) -> MapRequest {
+        let veh = &case.vehicle;
+        let (d, e, m) = (&veh.driveline, &veh.engine, &veh.motor);
+        let rt_e = d.input_reduction_ratio;
+        let t_eng = e.full_load_torque.iter().copied().fold(0.0, f64::max);
+        let (tm1, tm2) = match case.placement {
+            Placement::P1Engine => (m.available_torque(e.idle_speed()), 0.0),
+            Placement::P2CvtInput => (0.0, m.available_torque(rt_e * e.idle_speed())),
+            _ => (0.0, 0.0),
+        };
+        let t3 = d.input_reduction_efficiency * (t_eng + tm1) / rt_e + tm2;
+        let t = TORQUE_MARGIN * t3 / case.design.cavities as f64;
+        MapRequest {
+            design: case.design,
+            speed_min: rt_e * e.idle_speed(),
+            speed_max: rt_e * e.max_speed(),
+            torque_max: 2f64.powf((4.0 * t.log2()).ceil() / 4.0),
+        }
+    }
+}
+
+/// One (θ, ω) line of the map.
+#[derive(Debug, Clone, Copy)]
+pub struct Line {
+    pub theta: f64,
+    pub ratio_ideal: f64,
+    pub input_speed: f64,
+    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok`.
+    pub boundary_torque: f64,
+    /// Status below the boundary (gross_slip, no_load; ok where the line is ok down to
+    /// T_max·[`FLOOR`]).
+    pub below: Status,
+    /// The line is not `ok` at any torque (e.g. infeasible geometry): its status.
+    pub never: Option<Status>,
+}
+
+/// One node of the map: a solved operating point.
+#[derive(Debug, Clone, Copy)]
+pub struct Node {
+    pub input_torque: f64,
+    pub status: Status,
+    pub cr: f64,
+    pub efficiency: f64,
+    pub ratio: f64,
+    pub output_torque: f64,
+}
+
+/// Interpolation data of a node: ln cr and ln q with their slopes per unit of the node index
+/// (cubic from centred differences for ln cr; monotone PCHIP for ln q).
+#[derive(Debug, Clone, Copy, Default)]
+struct Hermite {
+    lcr: f64,
+    dlcr: f64,
+    lq: f64,
+    dlq: f64,
+}
+
+/// A design's cavity map (see the module doc).
+#[derive(Debug, Clone)]
+pub struct CavityMap {
+    design: Design,
+    u0: f64,
+    du: f64,
+    rho_min: f64,
+    rho_max: f64,
+    theta_lim: f64,
+    /// θ at the ratio nodes (decreasing: θ > 0 is reduction).
+    theta: Vec<f64>,
+    lw0: f64,
+    dlw: f64,
+    torque_max: f64,
+    ln_torque_max: f64,
+    lines: Vec<Line>,
+    /// ln T_lo of every line (the blend uses it).
+    ln_lo: Vec<f64>,
+    nodes: Vec<Node>,
+    herm: Vec<Hermite>,
+    solves: u64,
+}
+
+/// Per-line boundary search state.
+#[derive(Debug, Clone, Copy)]
+struct Bracket {
+    /// Lower end (not ok) and upper end (ok) [N·m].
+    lo: f64,
+    hi: f64,
+    below: Status,
+    never: Option<Status>,
+    /// The line is ok down to the floor.
+    ok_to_floor: bool,
+}
+
+/// Axes of one map.
+struct Axes {
+    u0: f64,
+    du: f64,
+    theta: Vec<f64>,
+    rho: Vec<f64>,
+    lw0: f64,
+    dlw: f64,
+}
+
+impl Axes {
+    fn new(r: &MapRequest) -> Axes {
+        let (rho_min, rho_max) = ratio_limits(&r.design).unwrap_or((0.4, 2.5));
+        let (u0, u1) = (rho_min.ln(), rho_max.ln());
+        let du = u1 - u0;
+        let lim = r.design.theta_limit();
+        let mut theta = Vec::with_capacity(N_RATIO);
+        let mut rho = Vec::with_capacity(N_RATIO);
+        for i in 0..N_RATIO {
+            let (t, rr) = match i {
+                0 => (lim, rho_min),
+                _ if i == N_RATIO - 1 => (-lim, rho_max),
+                _ => {
+                    let rr = (u0 + du * stretch(i as f64 / (N_RATIO - 1) as f64)).exp();
+                    (theta_for_ideal_ratio(&r.design, rr).0, rr)
+                }
+            };
+            theta.push(t);
+            rho.push(rr);
+        }
+        let (lw0, lw1) = (r.speed_min.ln(), r.speed_max.max(r.speed_min * 1.001).ln());
+        Axes {
+            u0,
+            du,
+            theta,
+            rho,
+            lw0,
+            dlw: (lw1 - lw0) / (N_SPEED - 1) as f64,
+        }
+    }
+
+    fn speed(&self, j: usize) -> f64 {
+        (self.lw0 + self.dlw * j as f64).exp()
+    }
+}
+
+/// The line index of (ratio node i, speed node j).
+fn line_index(i: usize, j: usize) -> usize {
+    i * N_SPEED + j
+}
+
+impl CavityMap {
+    /// Build the maps of `requests`: [`BOUNDARY_ROUNDS`] batch solves locate the boundaries,
+    /// then ONE batch solve fills every node of every map. Each call holds the jobs of all the
+    /// requests (what a GPU needs).
+    pub fn build_all(solver: &Solver, requests: &[MapRequest]) -> Result<Vec<CavityMap>, BatchError> {
+        let designs: Vec<Design> = requests.iter().map(|r| r.design).collect();
+        let axes: Vec<Axes> = requests.iter().map(Axes::new).collect();
+        let n_lines = N_RATIO * N_SPEED;
+        let mut solves = vec![0u64; requests.len()];
+        let point = |a: &Axes, l: usize, t: f64| OperatingPoint {
+            theta: a.theta[l / N_SPEED],
+            alpha: 0.0,
+            beta: 0.0,
+            input_speed: a.speed(l % N_SPEED),
+            input_torque: t,
+        };
+        // 1. The boundaries.
+        let mut brackets: Vec<Vec<Bracket>> = requests
+            .iter()
+            .map(|r| {
+                vec![
+                    Bracket {
+                        lo: r.torque_max * FLOOR,
+                        hi: r.torque_max,
+                        below: Status::Ok,
+                        never: None,
+                        ok_to_floor: false,
+                    };
+                    n_lines
+                ]
+            })
+            .collect();
+        for (round, &k) in BOUNDARY_PROBES.iter().enumerate() {
+            let mut jobs = Vec::new();
+            let mut probes: Vec<(usize, usize, Vec<f64>)> = Vec::new();
+            for (m, (a, br)) in axes.iter().zip(&brackets).enumerate() {
+                for (l, b) in br.iter().enumerate() {
+                    if b.never.is_some() || b.ok_to_floor {
+                        continue;
+                    }
+                    // Round 0 probes both ends too; later rounds probe inside the bracket.
+                    let ts: Vec<f64> = if round == 0 {
+                        (0..k)
+                            .map(|p| b.lo * (b.hi / b.lo).powf(p as f64 / (k - 1) as f64))
+                            .collect()
+                    } else {
+                        (1..=k)
+                            .map(|p| b.lo * (b.hi / b.lo).powf(p as f64 / (k + 1) as f64))
+                            .collect()
+                    };
+                    for &t in &ts {
+                        jobs.push(Job {
+                            design: m as u32,
+                            point: point(a, l, t),
+                        });
+                    }
+                    solves[m] += ts.len() as u64;
+                    probes.push((m, l, ts));
+                }
+            }
+            if jobs.is_empty() {
+                break;
+            }
+            let res = solver.solve(&designs, &jobs)?;
+            let mut at = 0;
+            for (m, l, ts) in probes {
+                let st: Vec<Status> = res[at..at + ts.len()].iter().map(|r| r.status).collect();
+                at += ts.len();
+                narrow(&mut brackets[m][l], &ts, &st, round == 0);
+            }
+        }
+        // 2. The nodes, all maps in one call.
+        let mut jobs = Vec::with_capacity(requests.len() * n_lines * N_TORQUE);
+        for (m, (a, br)) in axes.iter().zip(&brackets).enumerate() {
+            for (l, b) in br.iter().enumerate() {
+                for t in node_torques(b.hi, requests[m].torque_max) {
+                    jobs.push(Job {
+                        design: m as u32,
+                        point: point(a, l, t),
+                    });
+                }
+            }
+            solves[m] += (n_lines * N_TORQUE) as u64;
+        }
+        let res = solver.solve(&designs, &jobs)?;
+        Ok(requests
+            .iter()
+            .zip(axes)
+            .zip(brackets)
+            .enumerate()
+            .map(|(m, ((r, a), br))| {
+                let per = n_lines * N_TORQUE;
+                CavityMap::assemble(r, a, &br, &res[m * per..(m + 1) * per], solves[m])
+            })
+            .collect())
+    }
+
+    fn assemble(r: &MapRequest, a: Axes, br: &[Bracket], res: &[CavityResult], solves: u64) -> CavityMap {
+        let n_lines = N_RATIO * N_SPEED;
+        let mut lines = Vec::with_capacity(n_lines);
+        let mut nodes = Vec::with_capacity(n_lines * N_TORQUE);
+        let mut herm = Vec::with_capacity(n_lines * N_TORQUE);
+        for (l, b) in br.iter().enumerate() {
+            let (i, j) = (l / N_SPEED, l % N_SPEED);
+            let row = &res[l * N_TORQUE..(l + 1) * N_TORQUE];
+            let ts = node_torques(b.hi, r.torque_max);
+            let mut never = b.never;
+            if never.is_none() && row.iter().all(|x| x.status != Status::Ok) {
+                never = Some(row[0].status);
+            }
+            lines.push(Line {
+                theta: a.theta[i],
+                ratio_ideal: a.rho[i],
+                input_speed: a.speed(j),
+                boundary_torque: b.hi,
+                below: b.below,
+                never,
+            });
+            for (x, &t) in row.iter().zip(&ts) {
+                nodes.push(Node {
+                    input_torque: t,
+                    status: x.status,
+                    cr: x.cr,
+                    efficiency: x.efficiency,
+                    ratio: x.ratio,
+                    output_torque: x.output_torque,
+                });
+            }
+            herm.extend(line_hermite(row));
+        }
+        let ln_lo = lines.iter().map(|l| l.boundary_torque.ln()).collect();
+        CavityMap {
+            design: r.design,
+            u0: a.u0,
+            du: a.du,
+            rho_min: a.rho[0],
+            rho_max: a.rho[N_RATIO - 1],
+            theta_lim: r.design.theta_limit(),
+            theta: a.theta,
+            lw0: a.lw0,
+            dlw: a.dlw,
+            torque_max: r.torque_max,
+            ln_torque_max: r.torque_max.ln(),
+            lines,
+            ln_lo,
+            nodes,
+            herm,
+            solves,
+        }
+    }
+
+    /// Fractional node index on the ratio axis of u = ln ρ_ideal.
+    fn ratio_coordinate(&self, u: f64) -> f64 {
+        unstretch((u - self.u0) / self.du) * (N_RATIO - 1) as f64
+    }
+
+    /// u of ratio node i.
+    fn u_node(&self, i: usize) -> f64 {
+        self.u0 + self.du * stretch(i as f64 / (N_RATIO - 1) as f64)
+    }
+
+    /// The design the map is of.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    /// Cavity solves that built the map (boundary search and nodes).
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+
+    /// The largest torque into one cavity the map covers [N·m] (beyond it the efficiency
+    /// and slip of T_max are kept).
+    pub fn torque_max(&self) -> f64 {
+        self.torque_max
+    }
+
+    /// The map's lines (ratio-major, then speed).
+    pub fn lines(&self) -> &[Line] {
+        &self.lines
+    }
+
+    /// The nodes of line `l`, lightest load first.
+    pub fn line_nodes(&self, l: usize) -> &[Node] {
+        &self.nodes[l * N_TORQUE..(l + 1) * N_TORQUE]
+    }
+
+    /// Tilt θ [rad] whose ideal ratio is `rho`, clamped to ±θ_lim; returns (θ, clamped). The
+    /// same answer as [`theta_for_ideal_ratio`] (to round-off), from the map's θ nodes and
+    /// Newton steps on the geometry instead of a bisection.
+    pub fn theta_for_ideal_ratio(&self, rho: f64) -> (f64, bool) {
+        if rho.is_nan() || rho <= self.rho_min {
+            return (self.theta_lim, true);
+        }
+        if rho >= self.rho_max {
+            return (-self.theta_lim, true);
+        }
+        let u = rho.ln();
+        let x = self.ratio_coordinate(u);
+        let i = (x.floor() as usize).min(N_RATIO - 2);
+        let f = x - i as f64;
+        let (t_hi, t_lo) = (self.theta[i], self.theta[i + 1]);
+        // θ(u) is nearly linear in a cell: the chord is the start and its slope the Newton
+        // derivative, dθ/du.
+        let slope = (t_lo - t_hi) / (self.u_node(i + 1) - self.u_node(i));
+        let mut th = t_hi + f * (t_lo - t_hi);
+        for _ in 0..8 {
+            let Some(r) = ideal_ratio(&self.design, th) else {
+                break;
+            };
+            let g = r.ln() - u;
+            if g.abs() <= 1e-15 {
+                break;
+            }
+            th = (th - g * slope).clamp(t_lo, t_hi);
+        }
+        (th, false)
+    }
+
+    /// Answer an operating point from the map: status, ratios, cr, efficiency, torques and
+    /// the output speed (the fields a launch step reads; the contact details stay zero).
+    pub fn eval(&self, op: &OperatingPoint) -> CavityResult {
+        let Some(rho) = ideal_ratio(&self.design, op.theta) else {
+            return CavityResult {
+                status: Status::InfeasibleGeometry,
+                ..Default::default()
+            };
+        };
+        if op.theta.abs() > self.theta_lim * (1.0 + 1e-12) {
+            return CavityResult {
+                status: Status::InfeasibleGeometry,
+                ..Default::default()
+            };
+        }
+        let mut res = CavityResult {
+            ratio_ideal: rho,
+            ..Default::default()
+        };
+        let t = op.input_torque;
+        if t <= 0.0 || op.input_speed <= 0.0 {
+            res.status = Status::NoLoad;
+            return res;
+        }
+        // Cell in (u, ln ω).
+        let cell = |x: f64, n: usize| -> (usize, f64) {
+            let x = x.clamp(0.0, (n - 1) as f64);
+            let i = (x.floor() as usize).min(n - 2);
+            (i, x - i as f64)
+        };
+        let (i, fu) = cell(self.ratio_coordinate(rho.ln()), N_RATIO);
+        let (j, fw) = cell((op.input_speed.ln() - self.lw0) / self.dlw, N_SPEED);
+        // The boundary and the status below it: bilinear in ln T_lo over the cell's corners.
+        let corners = [
+            (line_index(i, j), (1.0 - fu) * (1.0 - fw)),
+            (line_index(i, j + 1), (1.0 - fu) * fw),
+            (line_index(i + 1, j), fu * (1.0 - fw)),
+            (line_index(i + 1, j + 1), fu * fw),
+        ];
+        let mut ln_lo = 0.0;
+        let mut heaviest = corners[0];
+        for &(l, w) in &corners {
+            if w <= 0.0 {
+                continue;
+            }
+            if let Some(s) = self.lines[l].never {
+                res.status = s;
+                return res;
+            }
+            ln_lo += w * self.ln_lo[l];
+            if w > heaviest.1 {
+                heaviest = (l, w);
+            }
+        }
+        let lt = t.ln();
+        if lt < ln_lo - 1e-12 && self.lines[heaviest.0].below != Status::Ok {
+            res.status = self.lines[heaviest.0].below;
+            return res;
+        }
+        // Every line at the query torque on its own axis, then cubic in u (Catmull-Rom over
+        // four ratio nodes; linear in the first and last cell and wherever an outer line is
+        // below its boundary) and linear in ln ω.
+        let first = if i == 0 { 1 } else { 0 };
+        let last = if i + 2 >= N_RATIO { 3 } else { 4 };
+        let mut vals = [[(0.0, 0.0); 2]; 4];
+        let mut cubic = true;
+        for (a, row) in vals.iter_mut().enumerate().take(last).skip(first) {
+            let ii = i + a - 1;
+            let inner = a == 1 || a == 2;
+            for (b, v) in row.iter_mut().enumerate() {
+                let l = line_index(ii as usize, j + b);
+                match self.line_at(l, lt) {
+                    LineValue::At(cr, eta) => *v = (cr, eta),
+                    LineValue::Clamped(cr, eta) => {
+                        *v = (cr, eta);
+                        if !inner {
+                            cubic = false;
+                        }
+                    }
+                    LineValue::NotOk(st) => {
+                        if inner && ((b == 0 && fw < 1.0) || (b == 1 && fw > 0.0)) {
+                            res.status = st;
+                            return res;
+                        }
+                        cubic = false;
+                    }
+                }
+            }
+        }
+        let blend_w = |a: usize| -> (f64, f64) {
+            let [(c0, q0), (c1, q1)] = vals[a];
+            (c0 + fw * (c1 - c0), q0 + fw * (q1 - q0))
+        };
+        let (p1, p2) = (blend_w(1), blend_w(2));
+        let (cr, q) = if cubic && N_RATIO >= 3 {
+            // At the ends of the axis the outer value is the quadratic extrapolation of the
+            // three nearest nodes.
+            let p0 = if first == 1 {
+                let p3 = blend_w(3);
+                (3.0 * (p1.0 - p2.0) + p3.0, 3.0 * (p1.1 - p2.1) + p3.1)
+            } else {
+                blend_w(0)
+            };
+            let p3 = if last == 3 {
+                let p0 = blend_w(0);
+                (3.0 * (p2.0 - p1.0) + p0.0, 3.0 * (p2.1 - p1.1) + p0.1)
+            } else {
+                blend_w(3)
+            };
+            (
+                catmull_rom(p0.0, p1.0, p2.0, p3.0, fu),
+                catmull_rom(p0.1, p1.1, p2.1, p3.1, fu),
+            )
+        } else {
+            (p1.0 + fu * (p2.0 - p1.0), p1.1 + fu * (p2.1 - p1.1))
+        };
+        let cr = cr.clamp(0.0, 1.0);
+        let ratio = (1.0 - cr) * rho;
+        res.status = Status::Ok;
+        res.cr = cr;
+        res.ratio = ratio;
+        res.input_torque = t;
+        res.efficiency = q / t;
+        res.output_torque = q / ratio;
+        res.output_speed = ratio * op.input_speed;
+        res.input_power = t * op.input_speed;
+        res.output_power = q * op.input_speed;
+        res
+    }
+}
+
+/// A line's value at a torque.
+enum LineValue {
+    /// (cr, q = T η) between the line's boundary and T_max.
+    At(f64, f64),
+    /// Below the boundary or above T_max: the end node's cr and efficiency.
+    Clamped(f64, f64),
+    /// The line, or the node next to the torque, is not ok.
+    NotOk(Status),
+}
+
+impl CavityMap {
+    /// Line `l` at ln T = `lt`: cubic Hermite in ln T of ln cr and ln q.
+    fn line_at(&self, l: usize, lt: f64) -> LineValue {
+        if let Some(s) = self.lines[l].never {
+            return LineValue::NotOk(s);
+        }
+        let span = self.ln_torque_max - self.ln_lo[l];
+        let last = (N_TORQUE - 1) as f64;
+        let x_raw = if span > 0.0 {
+            (lt - self.ln_lo[l]) / span * last
+        } else {
+            0.0
+        };
+        let x = x_raw.clamp(0.0, last);
+        let k = (x.floor() as usize).min(N_TORQUE - 2);
+        let base = l * N_TORQUE + k;
+        for n in [base, base + 1] {
+            if self.nodes[n].status != Status::Ok {
+                return LineValue::NotOk(self.nodes[n].status);
+            }
+        }
+        let (h00, h10, h01, h11) = hermite_basis(x - k as f64);
+        let (a, b) = (&self.herm[base], &self.herm[base + 1]);
+        let lcr = h00 * a.lcr + h10 * a.dlcr + h01 * b.lcr + h11 * b.dlcr;
+        let lq = h00 * a.lq + h10 * a.dlq + h01 * b.lq + h11 * b.dlq;
+        // Outside the axis the end node's efficiency is kept: q scales with the torque.
+        let lq = lq + (x_raw - x) * span / last;
+        if x_raw == x {
+            LineValue::At(lcr.exp(), lq.exp())
+        } else {
+            LineValue::Clamped(lcr.exp(), lq.exp())
+        }
+    }
+}
+
+/// Catmull-Rom cubic through four equally spaced values at f = 0 (p1) .. 1 (p2).
+fn catmull_rom(p0: f64, p1: f64, p2: f64, p3: f64, f: f64) -> f64 {
+    let (m1, m2) = (0.5 * (p2 - p0), 0.5 * (p3 - p1));
+    let (h00, h10, h01, h11) = hermite_basis(f);
+    h00 * p1 + h10 * m1 + h01 * p2 + h11 * m2
+}
+
+/// The node torques of a line with boundary `lo`.
+fn node_torques(lo: f64, hi: f64) -> Vec<f64> {
+    let r = (hi / lo).max(1.0);
+    (0..N_TORQUE)
+        .map(|k| {
+            if k == 0 {
+                lo
+            } else {
+                lo * r.powf(k as f64 / (N_TORQUE - 1) as f64)
+            }
+        })
+        .collect()
+}
+
+/// Narrow a line's boundary bracket from the statuses `st` at probe torques `ts`
+/// (increasing). The boundary is the lightest probe above which every probe is `ok`.
+fn narrow(b: &mut Bracket, ts: &[f64], st: &[Status], first: bool) {
+    let n = ts.len();
+    let mut first_ok = n;
+    while first_ok > 0 && st[first_ok - 1] == Status::Ok {
+        first_ok -= 1;
+    }
+    if first {
+        if first_ok == n {
+            // Not ok even at T_max.
+            b.never = Some(st[n - 1]);
+            return;
+        }
+        if first_ok == 0 {
+            b.ok_to_floor = true;
+            b.hi = ts[0];
+            return;
+        }
+        b.lo = ts[first_ok - 1];
+        b.hi = ts[first_ok];
+        b.below = st[first_ok - 1];
+        return;
+    }
+    // Inside (lo, hi): lo is not ok, hi is.
+    if first_ok < n {
+        b.hi = ts[first_ok];
+    }
+    if first_ok > 0 {
+        b.lo = ts[first_ok - 1];
+        b.below = st[first_ok - 1];
+    }
+}
+
+/// Cubic Hermite basis on [0, 1].
+fn hermite_basis(h: f64) -> (f64, f64, f64, f64) {
+    let h2 = h * h;
+    let h3 = h2 * h;
+    (
+        2.0 * h3 - 3.0 * h2 + 1.0,
+        h3 - 2.0 * h2 + h,
+        -2.0 * h3 + 3.0 * h2,
+        h3 - h2,
+    )
+}
+
+/// Fritsch-Carlson slopes of `y` on a unit-spaced grid: monotone data give a monotone
+/// interpolant.
+fn pchip_slopes(y: &[f64]) -> Vec<f64> {
+    let n = y.len();
+    let delta: Vec<f64> = y.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut d = vec![0.0; n];
+    for k in 1..n - 1 {
+        let (a, b) = (delta[k - 1], delta[k]);
+        d[k] = if a * b <= 0.0 {
+            0.0
+        } else {
+            // Harmonic mean (equal spacing).
+            2.0 * a * b / (a + b)
+        };
+    }
+    // Ends: one-sided three-point, limited to keep the shape.
+    let end = |d0: f64, d1: f64| -> f64 {
+        let s = (3.0 * d0 - d1) / 2.0;
+        if s * d0 <= 0.0 {
+            0.0
+        } else if d0 * d1 <= 0.0 && s.abs() > 3.0 * d0.abs() {
+            3.0 * d0
+        } else {
+            s
+        }
+    };
+    if n >= 3 {
+        d[0] = end(delta[0], delta[1]);
+        d[n - 1] = end(delta[n - 2], delta[n - 3]);
+    } else {
+        d[0] = delta[0];
+        d[n - 1] = delta[0];
+    }
+    d
+}
+
+/// Slopes of `y` on a unit-spaced grid from centred differences (one-sided second order at
+/// the ends): the cubic Hermite interpolant is third-order accurate, not shape-preserving.
+fn centred_slopes(y: &[f64]) -> Vec<f64> {
+    let n = y.len();
+    if n < 3 {
+        let d = y[n - 1] - y[0];
+        return vec![d / (n - 1).max(1) as f64; n];
+    }
+    (0..n)
+        .map(|k| match k {
+            0 => (-3.0 * y[0] + 4.0 * y[1] - y[2]) / 2.0,
+            _ if k == n - 1 => (3.0 * y[n - 1] - 4.0 * y[n - 2] + y[n - 3]) / 2.0,
+            _ => (y[k + 1] - y[k - 1]) / 2.0,
+        })
+        .collect()
+}
+
+/// The Hermite data of one line. Nodes that are not ok (rare: above the boundary) take the
+/// values of their neighbours for the slopes; [`CavityMap::eval`] reports their status.
+fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
+    let n = row.len();
+    let ok: Vec<usize> = (0..n).filter(|&k| row[k].status == Status::Ok).collect();
+    let value = |f: &dyn Fn(&CavityResult) -> f64| -> Vec<f64> {
+        (0..n)
+            .map(|k| {
+                if row[k].status == Status::Ok {
+                    return f(&row[k]);
+                }
+                // Linear between the nearest ok neighbours (or the nearest one).
+                let lo = ok.iter().rev().find(|&&m| m < k);
+                let hi = ok.iter().find(|&&m| m > k);
+                match (lo, hi) {
+                    (Some(&a), Some(&b)) => {
+                        let w = (k - a) as f64 / (b - a) as f64;
+                        (1.0 - w) * f(&row[a]) + w * f(&row[b])
+                    }
+                    (Some(&a), None) => f(&row[a]),
+                    (None, Some(&b)) => f(&row[b]),
+                    (None, None) => 0.0,
+                }
+            })
+            .collect()
+    };
+    let lcr = value(&|r| r.cr.max(1e-12).ln());
+    let lq = value(&|r| (r.input_torque * r.efficiency).max(1e-300).ln());
+    let (dlcr, dlq) = (centred_slopes(&lcr), pchip_slopes(&lq));
+    (0..n)
+        .map(|k| Hermite {
+            lcr: lcr[k],
+            dlcr: dlcr[k],
+            lq: lq[k],
+            dlq: dlq[k],
+        })
+        .collect()
+}
+
+/// Columns of a map table (one row per node), after any key columns.
+pub const MAP_NODE_COLUMNS: &[ColumnSpec] = &[
+    ColumnSpec::new(
+        "ratio_node",
+        Kind::U32,
+        "-",
+        "index on the ratio axis (0: +theta_lim)",
+    ),
+    ColumnSpec::new("speed_node", Kind::U32, "-", "index on the input-speed axis"),
+    ColumnSpec::new(
+        "torque_node",
+        Kind::U32,
+        "-",
+        "index on the line's torque axis (0: the boundary)",
+    ),
+    ColumnSpec::new("theta", Kind::F64, "rad", "roller tilt"),
+    ColumnSpec::new("theta_deg", Kind::F64, "deg", "roller tilt"),
+    ColumnSpec::new("ratio_ideal", Kind::F64, "-", "ideal ratio Y_E/Y_S (Eq. 1)"),
+    ColumnSpec::new("input_speed", Kind::F64, "rad/s", "input disk speed"),
+    ColumnSpec::new("input_torque", Kind::F64, "N*m", "torque into ONE cavity"),
+    ColumnSpec::new(
+        "boundary_torque",
+        Kind::F64,
+        "N*m",
+        "lightest load the line carries (its first node)",
+    ),
+    ColumnSpec::new(
+        "below_status",
+        Kind::Str,
+        "",
+        "status below the boundary: gross_slip, no_load (ok: ok down to the floor)",
+    ),
+    ColumnSpec::new("status", Kind::Str, "", "solve status of the node"),
+    ColumnSpec::new("cr", Kind::F64, "-", "global slip coefficient"),
+    ColumnSpec::new("efficiency", Kind::F64, "-", "T_out omega_out / (T_in omega_in)"),
+    ColumnSpec::new("ratio", Kind::F64, "-", "omega_out / omega_in (with slip)"),
+    ColumnSpec::new(
+        "output_torque",
+        Kind::F64,
+        "N*m",
+        "torque of the output disk of ONE cavity",
+    ),
+];
+
+/// Push the node rows of a map, each after the key columns `key` pushes.
+pub fn push_map_rows(w: &mut TableWriter, map: &CavityMap, key: &dyn Fn(&mut Row<'_>)) {
+    for (l, line) in map.lines().iter().enumerate() {
+        for (k, n) in map.line_nodes(l).iter().enumerate() {
+            let mut row = w.row();
+            key(&mut row);
+            row.u32((l / N_SPEED) as u32)
+                .u32((l % N_SPEED) as u32)
+                .u32(k as u32)
+                .f64(line.theta)
+                .f64(line.theta.to_degrees())
+                .f64(line.ratio_ideal)
+                .f64(line.input_speed)
+                .f64(n.input_torque)
+                .f64(line.boundary_torque)
+                .str(line.never.unwrap_or(line.below).as_str())
+                .str(n.status.as_str())
+                .f64(n.cr)
+                .f64(n.efficiency)
+                .f64(n.ratio)
+                .f64(n.output_torque);
+        }
+    }
+}
+
+/// Write a map as its own Parquet file (zstd, units metadata, atomic rename).
+pub fn write_map(path: &Path, map: &CavityMap, meta: &[(String, String)]) -> Result<u64, OutputError> {
+    let mut w = TableWriter::create(path, MAP_NODE_COLUMNS, meta)?;
+    push_map_rows(&mut w, map, &|_| {});
+    w.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::OnceLock;
+
+    /// The map of the paper's case a (Table 3, default vehicle), built once.
+    fn map() -> &'static CavityMap {
+        static CELL: OnceLock<CavityMap> = OnceLock::new();
+        CELL.get_or_init(|| {
+            let req = MapRequest::for_case(&LaunchCase::paper(Placement::None));
+            CavityMap::build_all(&Solver::cpu(), &[req]).unwrap().remove(0)
+        })
+    }
+
+    #[test]
+    fn pchip_keeps_monotone_data_monotone() {
+        let y = [0.0, 0.1, 0.1, 0.5, 3.0, 3.1, 10.0];
+        let d = pchip_slopes(&y);
+        for k in 0..y.len() - 1 {
+            let mut last = y[k];
+            for m in 1..=50 {
+                let (h00, h10, h01, h11) = hermite_basis(m as f64 / 50.0);
+                let v = h00 * y[k] + h10 * d[k] + h01 * y[k + 1] + h11 * d[k + 1];
+                assert!(v >= last - 1e-12, "cell {k}: {v} after {last}");
+                last = v;
+            }
+            assert!((last - y[k + 1]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn tilt_inversion_matches_the_geometry() {
+        let m = map();
+        let d = Design::default();
+        for rho in [0.44, 0.6, 0.9999, 1.0, 1.3, 2.0, 2.3] {
+            let (a, ca) = m.theta_for_ideal_ratio(rho);
+            let (b, cb) = theta_for_ideal_ratio(&d, rho);
+            assert_eq!(ca, cb);
+            assert!((a - b).abs() < 1e-12, "rho {rho}: {a} vs {b}");
+            assert!((ideal_ratio(&d, a).unwrap() / rho - 1.0).abs() < 1e-14);
+        }
+        assert_eq!(m.theta_for_ideal_ratio(0.1), theta_for_ideal_ratio(&d, 0.1));
+        assert_eq!(m.theta_for_ideal_ratio(9.0), theta_for_ideal_ratio(&d, 9.0));
+    }
+
+    /// At its nodes the map returns what the solver found there.
+    #[test]
+    fn eval_reproduces_the_nodes() {
+        let m = map();
+        for (l, line) in m.lines().iter().enumerate().step_by(7) {
+            for n in m.line_nodes(l).iter().filter(|n| n.status == Status::Ok) {
+                let r = m.eval(&OperatingPoint {
+                    theta: line.theta,
+                    input_speed: line.input_speed,
+                    input_torque: n.input_torque,
+                    ..Default::default()
+                });
+                assert_eq!(r.status, Status::Ok);
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
+                assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
+                assert!(close(r.efficiency, n.efficiency), "line {l}");
+                assert!(close(r.ratio, n.ratio), "line {l}");
+                assert!(close(r.output_torque, n.output_torque), "line {l}");
+            }
+        }
+    }
+
+    /// Below its boundary the map answers the solver's status there; the output torque grows
+    /// with the input torque everywhere in between nodes (the inversion is well posed).
+    #[test]
+    fn boundary_and_monotone_torque() {
+        let m = map();
+        let lim = Design::default().theta_limit();
+        for theta in [lim, 0.3 * lim, -0.7 * lim] {
+            for w in [70.0, 200.0, 450.0] {
+                let op = |t: f64| OperatingPoint {
+                    theta,
+                    input_speed: w,
+                    input_torque: t,
+                    ..Default::default()
+                };
+                let mut last = 0.0;
+                let mut seen_ok = false;
+                for k in 0..400 {
+                    let t = 0.05 * (m.torque_max() / 0.05).powf(k as f64 / 399.0);
+                    let r = m.eval(&op(t));
+                    if r.status != Status::Ok {
+                        assert!(
+                            !seen_ok,
+                            "θ {theta} ω {w}: {} at {t} N·m above the boundary",
+                            r.status
+                        );
+                        assert!(matches!(r.status, Status::GrossSlip | Status::NoLoad));
+                        continue;
+                    }
+                    seen_ok = true;
+                    let q = r.output_torque * r.ratio;
+                    assert!(q >= last, "θ {theta} ω {w}: T_out·ratio falls at {t} N·m");
+                    last = q;
+                }
+                assert!(seen_ok);
+            }
+        }
+    }
+}

@@ -1,0 +1,385 @@
+//! Planning a step: the wheel side (demand from the trace), the clutch (Eq. 26) and the ratio
+//! control (engine-speed target, tilt θ), the torque asked of the cavity, and the per-step
+//! iteration that matches θ and the cavity torque to what the cavity model answers.
+//!
+//! The iteration is the same for both cavity models: [`plan_query`] turns the current
+//! estimates into an operating point, the model answers it (a batch solve, or the map), and
+//! [`absorb`] updates the estimates and says whether the step has converged.
+
+use super::LaunchCase;
+use crate::physics::{CavityResult, OperatingPoint, Status};
+use crate::vehicle::control::{ideal_ratio, ratio_limits};
+use crate::vehicle::driveline::Stage;
+use crate::vehicle::engine::OperatingLine;
+use crate::vehicle::motor::{rpm_to_rad_s, Placement};
+use crate::vehicle::road::wheel_torque;
+
+/// How a step's torques are set (see [`super::step`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Meet the trace's demand: the wheel torque is walked back to the cavity.
+    #[default]
+    Demand,
+    /// The engine at full load and the motor at its available torque; the acceleration
+    /// follows (the full-load launch, or a trace step the engine cannot carry).
+    FullLoad,
+    /// Keep the demand solve's cavity result and run on what reaches the wheels (a trace
+    /// step whose cavity cannot carry the engine's share while the motor is saturated).
+    Delivered,
+}
+
+/// Everything fixed for one case.
+pub(super) struct Fixed {
+    pub ool: OperatingLine,
+    pub rho_min: f64,
+    pub theta_lim: f64,
+    pub w_idle: f64,
+    pub w_pmax: f64,
+    pub nc: f64,
+    pub ired: Stage,
+    pub ored: Stage,
+    pub diff: Stage,
+    pub shaft: Stage,
+}
+
+impl Fixed {
+    pub fn new(case: &LaunchCase) -> Fixed {
+        let veh = &case.vehicle;
+        let d = &veh.driveline;
+        let (rho_min, _) = ratio_limits(&case.design).unwrap_or((0.4, 2.5));
+        Fixed {
+            ool: OperatingLine::new(&veh.engine),
+            rho_min,
+            theta_lim: case.design.theta_limit(),
+            w_idle: veh.engine.idle_speed(),
+            w_pmax: veh.engine.max_power().1,
+            nc: case.design.cavities as f64,
+            ired: Stage {
+                ratio: d.input_reduction_ratio,
+                efficiency: d.input_reduction_efficiency,
+            },
+            ored: Stage {
+                ratio: d.output_reduction_ratio,
+                efficiency: d.output_reduction_efficiency,
+            },
+            diff: Stage {
+                ratio: d.differential_ratio,
+                efficiency: d.differential_efficiency,
+            },
+            shaft: Stage {
+                ratio: 1.0,
+                efficiency: d.driveshaft_efficiency,
+            },
+        }
+    }
+}
+
+/// The per-step iteration state of one case.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Plan {
+    pub mode: Mode,
+    pub time: f64,
+    /// Speed and acceleration of this step [m/s, m/s²] (the demand's, or the achieved speed
+    /// and the forward acceleration).
+    pub v: f64,
+    pub a: f64,
+    /// The trace's speed at this time [m/s].
+    pub v_trace: f64,
+    // wheel side
+    pub w6: f64,
+    pub w8: f64,
+    pub dw6: f64,
+    pub t9_req: f64,
+    pub t_brake: f64,
+    pub t8_req: f64,
+    pub t6_req: f64,
+    // clutch and CVT
+    pub locked: bool,
+    pub w5: f64,
+    pub w_eng: f64,
+    pub theta: f64,
+    pub clamped: bool,
+    pub rho_target: f64,
+    pub t4_req: f64,
+    pub t_c: f64,
+    // estimates carried across iterations and steps
+    pub cr_est: f64,
+    pub rho_lim_est: f64,
+    /// Cavity efficiency of the latest `ok` solve (the first torque guess of a step is the
+    /// wanted output torque times the ratio over it).
+    pub eff_est: f64,
+    pub p_est: f64,
+    /// Power the engine's share asks for downstream of the cavity, (T_6 − T_m3 + C ω_5) ω_5 [W].
+    pub p_down: f64,
+    /// Estimate of p_down / engine steady power, from the previous step.
+    pub chain_eff_est: f64,
+    pub iterations: u32,
+    pub converged: bool,
+    pub last: CavityResult,
+    pub solved: bool,
+    /// Broyden's state of this step's iteration (locked clutch, tilt free, `Demand` mode).
+    pub broyden: Option<Broyden>,
+}
+
+/// Broyden's method on the two residuals of a step whose clutch is locked and whose tilt is
+/// free, f = (ln(ratio / ρ_target), ln(T_out / T_out wanted)) over x = (ln ρ_ideal, ln T_c).
+/// It starts from the identity, which is the plain iteration (ρ_ideal = ρ_target / (1 − cr),
+/// T_c scaled by wanted / delivered), and learns the coupling: where cr changes steeply with
+/// the tilt and the load (light loads near the reduction limit) the plain iteration only
+/// converges linearly, or oscillates.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Broyden {
+    x: [f64; 2],
+    f: [f64; 2],
+    j: [[f64; 2]; 2],
+}
+
+impl Broyden {
+    const IDENTITY: [[f64; 2]; 2] = [[1.0, 0.0], [0.0, 1.0]];
+
+    /// Take the residual `f` at `x`.
+    fn update(prev: Option<Broyden>, x: [f64; 2], f: [f64; 2]) -> Broyden {
+        let mut j = prev.map_or(Self::IDENTITY, |b| b.j);
+        if let Some(b) = prev {
+            let s = [x[0] - b.x[0], x[1] - b.x[1]];
+            let ss = s[0] * s[0] + s[1] * s[1];
+            if ss > 1e-30 {
+                for (r, row) in j.iter_mut().enumerate() {
+                    let js = row[0] * s[0] + row[1] * s[1];
+                    let c = (f[r] - b.f[r] - js) / ss;
+                    row[0] += c * s[0];
+                    row[1] += c * s[1];
+                }
+            }
+        }
+        Broyden { x, f, j }
+    }
+
+    /// The next iterate: J δ = −f, the step limited to 0.3 in ln ρ and 1 in ln T.
+    fn next(&self) -> [f64; 2] {
+        let [[a, b], [c, d]] = self.j;
+        let det = a * d - b * c;
+        let mut dx = if det.abs() > 1e-12 && det.is_finite() {
+            [
+                (-self.f[0] * d + self.f[1] * b) / det,
+                (-self.f[1] * a + self.f[0] * c) / det,
+            ]
+        } else {
+            [-self.f[0], -self.f[1]]
+        };
+        let scale = (dx[0].abs() / 0.3).max(dx[1].abs()).max(1.0);
+        dx[0] /= scale;
+        dx[1] /= scale;
+        [self.x[0] + dx[0], self.x[1] + dx[1]]
+    }
+}
+
+impl Plan {
+    /// The estimates a launch starts from.
+    pub fn initial(fx: &Fixed) -> Plan {
+        Plan {
+            cr_est: 0.0,
+            rho_lim_est: fx.rho_min,
+            eff_est: 0.93,
+            chain_eff_est: 0.85,
+            ..Default::default()
+        }
+    }
+
+    /// Start a step (or restart one in another mode): the iteration begins afresh, the
+    /// estimates carry over.
+    pub fn begin(&mut self, mode: Mode) {
+        self.mode = mode;
+        self.iterations = 0;
+        self.converged = false;
+        self.solved = false;
+        self.broyden = None;
+    }
+}
+
+/// The motor's available torque at shaft speed `w` where it sits at `p`, else 0.
+pub(super) fn motor_avail(case: &LaunchCase, p: Placement, w: f64) -> f64 {
+    if case.placement == p {
+        case.vehicle.motor.available_torque(w)
+    } else {
+        0.0
+    }
+}
+
+/// Set the wheel side of the step (speeds from `p.v`, and in `Demand` mode the demand down
+/// to shaft 6 and the engine power it asks for).
+pub(super) fn wheel_side(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
+    let veh = &case.vehicle;
+    let (b, d) = (&veh.body, &veh.driveline);
+    p.w8 = p.v / b.tire_radius;
+    p.w6 = p.w8 / d.differential_ratio;
+    let dw9 = p.a / b.tire_radius;
+    p.dw6 = dw9 / d.differential_ratio;
+    if p.mode == Mode::Demand {
+        p.t9_req = wheel_torque(b, &veh.road, p.v, p.a);
+        // Eq. 25 (erratum): the brakes cover a negative demand, including the driveshaft
+        // inertia reflected to the wheels.
+        let reflected = d.driveshaft_inertia * d.differential_efficiency * dw9
+            / (d.differential_ratio * d.differential_ratio);
+        p.t_brake = (-(p.t9_req + reflected)).max(0.0);
+        p.t8_req = p.t9_req + p.t_brake;
+        let tm4 = motor_avail(case, Placement::P4Wheels, p.w8).min(p.t8_req.max(0.0));
+        let t7 = fx.diff.backward(p.t8_req - tm4);
+        p.t6_req = fx.shaft.backward(t7 + d.driveshaft_inertia * p.dw6);
+        // The engine's operating point for this step comes from the power its share asks for
+        // downstream of the cavity, over the chain efficiency of the previous step (kept out of
+        // the cavity iteration, so the iteration only matches θ and torque).
+        let tm3 = motor_avail(case, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
+        p.p_down = ((p.t6_req - tm3).max(0.0) + d.clutch_dissipation * p.w6) * p.w6;
+        p.p_est = p.p_down / p.chain_eff_est;
+    } else if !case.profile.is_prescribed() {
+        p.t9_req = 0.0;
+        p.t_brake = 0.0;
+        p.t8_req = 0.0;
+        p.t6_req = 0.0;
+    }
+}
+
+/// Plan the next cavity query of a case from its current estimates. `theta_for` turns an
+/// ideal ratio into a tilt (clamped to ±θ_lim; returns whether it clamped): the geometry's
+/// bisection for the exact model, the map's inversion for the map model.
+pub(super) fn plan_query(
+    case: &LaunchCase,
+    fx: &Fixed,
+    p: &mut Plan,
+    w_eng_prev: f64,
+    theta_for: &dyn Fn(f64) -> (f64, bool),
+) -> OperatingPoint {
+    let veh = &case.vehicle;
+    let d = &veh.driveline;
+    let rt_adq = d.rt_adq();
+    let dt = case.dt;
+    // Clutch (Eq. 26) and engine speed (ratio control).
+    p.locked = p.w6 >= rt_adq * p.rho_lim_est * fx.w_idle;
+    let mut step: Option<[f64; 2]> = None;
+    if !p.locked {
+        p.theta = fx.theta_lim;
+        p.clamped = true;
+        p.w_eng = fx.w_idle;
+        p.w5 = rt_adq * p.rho_lim_est * fx.w_idle;
+        p.rho_target = p.rho_lim_est;
+    } else {
+        p.w5 = p.w6;
+        let w_des = if case.profile.is_prescribed() {
+            fx.ool.speed_for_power(p.p_est)
+        } else {
+            fx.w_pmax
+        }
+        .clamp(fx.w_idle, veh.engine.max_speed());
+        // Rate limit of the ratio control on the engine-speed target.
+        let dw_max = rpm_to_rad_s(veh.engine.speed_rate_limit_rpm_per_s) * dt;
+        let w_des = w_des
+            .clamp(w_eng_prev - dw_max, w_eng_prev + dw_max)
+            .max(fx.w_idle);
+        p.rho_target = p.w5 / (rt_adq * w_des);
+        let slip = (1.0 - p.cr_est).max(1e-3);
+        // The ideal ratio that meets the target with the latest slip, ρ_target / (1 − cr),
+        // or Broyden's next iterate once the step has one.
+        if p.mode == Mode::Demand {
+            step = p.broyden.map(|b| b.next());
+        }
+        let x = step.map_or((p.rho_target / slip).ln(), |s| s[0]);
+        let (theta, clamped) = theta_for(x.exp());
+        p.theta = theta;
+        p.clamped = clamped;
+        p.w_eng = if clamped {
+            let rho = ideal_ratio(&case.design, theta).unwrap_or(fx.rho_min) * slip;
+            (p.w5 / (rt_adq * rho)).max(fx.w_idle)
+        } else {
+            w_des
+        };
+    }
+    let w_in = d.input_reduction_ratio * p.w_eng;
+    if p.mode == Mode::FullLoad {
+        // The engine's full-load torque (and the motor's available torque at p1, p2) drive
+        // the cavity.
+        let e = &veh.engine;
+        let dw = (p.w_eng - w_eng_prev) / dt;
+        let t_eng = e.full_load_torque_at(p.w_eng);
+        let tm1 = motor_avail(case, Placement::P1Engine, p.w_eng);
+        let t2 = t_eng + tm1 - e.inertia * dw;
+        let tm2 = motor_avail(case, Placement::P2CvtInput, w_in);
+        p.t_c = (fx.ired.forward(t2) + tm2) / fx.nc;
+    } else {
+        let tm3 = motor_avail(case, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
+        let t6c = p.t6_req - tm3;
+        let t5 = t6c + d.clutch_dissipation * p.w5;
+        p.t4_req = fx.ored.backward(t5);
+        let per_cavity = p.t4_req / fx.nc;
+        p.t_c = match step {
+            Some(s) if p.locked && !p.clamped => s[1].exp(),
+            _ if p.solved && p.last.status == Status::Ok && p.last.output_torque > 0.0 => {
+                p.t_c * per_cavity / p.last.output_torque
+            }
+            _ => {
+                // The ratio this query will run at: the target, or the limit's with the
+                // latest slip.
+                let rho = if p.locked && !p.clamped {
+                    p.rho_target
+                } else {
+                    ideal_ratio(&case.design, p.theta).unwrap_or(fx.rho_min) * (1.0 - p.cr_est).max(1e-3)
+                };
+                per_cavity * rho / p.eff_est
+            }
+        };
+    }
+    OperatingPoint {
+        theta: p.theta,
+        alpha: 0.0,
+        beta: 0.0,
+        input_speed: w_in,
+        input_torque: p.t_c,
+    }
+}
+
+/// Take a cavity result into the iteration; returns whether the step has converged.
+pub(super) fn absorb(fx: &Fixed, p: &mut Plan, r: CavityResult, tol: f64) -> bool {
+    p.last = r;
+    p.solved = true;
+    p.iterations += 1;
+    if r.status != Status::Ok {
+        // Nothing to iterate on: the step keeps this status (see the module doc).
+        return true;
+    }
+    let old_cr = p.cr_est;
+    p.cr_est = r.cr;
+    if r.efficiency > 0.0 {
+        p.eff_est = r.efficiency;
+    }
+    let at_lim = (p.theta - fx.theta_lim).abs() < 1e-12;
+    let old_rho_lim = p.rho_lim_est;
+    if at_lim {
+        p.rho_lim_est = r.ratio;
+    }
+    p.broyden = if p.mode == Mode::Demand
+        && p.locked
+        && !p.clamped
+        && r.ratio > 0.0
+        && r.ratio_ideal > 0.0
+        && r.output_torque > 0.0
+        && p.t4_req > 0.0
+        && p.t_c > 0.0
+    {
+        let x = [r.ratio_ideal.ln(), p.t_c.ln()];
+        let f = [
+            (r.ratio / p.rho_target).ln(),
+            (fx.nc * r.output_torque / p.t4_req).ln(),
+        ];
+        Some(Broyden::update(p.broyden, x, f))
+    } else {
+        None
+    };
+    let torque_ok = p.mode == Mode::FullLoad
+        || (fx.nc * r.output_torque - p.t4_req).abs() <= tol * p.t4_req.abs().max(1e-6);
+    let ratio_ok = if p.locked && !p.clamped {
+        (r.ratio - p.rho_target).abs() <= tol * p.rho_target
+    } else {
+        (r.cr - old_cr).abs() <= tol && (!at_lim || (r.ratio - old_rho_lim).abs() <= tol * r.ratio)
+    };
+    torque_ok && ratio_ok
+}

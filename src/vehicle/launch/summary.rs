@@ -1,0 +1,377 @@
+//! The summary of a launch (the paper's figures of merit, energies, statuses, the trace miss)
+//! and the change of the summary when the time step is halved.
+
+use super::step::{StepRecord, StepStatus, TimeSeries};
+use super::trace::{trace_miss, TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS};
+use super::{CavityModel, LaunchCase};
+use crate::physics::Status;
+use crate::vehicle::motor::{rad_s_to_rpm, Placement};
+use crate::vehicle::profile::KMH_100;
+use serde::Serialize;
+
+/// Min and max of a quantity over some steps (None where no step qualifies).
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+}
+
+fn range_of(it: impl Iterator<Item = f64>) -> Option<Range> {
+    let mut r: Option<Range> = None;
+    for v in it {
+        r = Some(match r {
+            None => Range { min: v, max: v },
+            Some(r) => Range {
+                min: r.min.min(v),
+                max: r.max.max(v),
+            },
+        });
+    }
+    r
+}
+
+/// The launch's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaunchStatus {
+    /// The trace miss stays within [`TRACE_MISS_SPEED_TOL_MPS`] and [`TRACE_MISS_DIST_TOL`]
+    /// and the engine never overspeeds.
+    Ok,
+    /// The vehicle fell further behind its trace than the tolerances allow.
+    TraceMiss,
+    /// Some step has the engine above its maximum speed.
+    EngineOverspeed,
+}
+
+impl LaunchStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LaunchStatus::Ok => "ok",
+            LaunchStatus::TraceMiss => "trace_miss",
+            LaunchStatus::EngineOverspeed => "engine_overspeed",
+        }
+    }
+}
+
+/// A run of consecutive limited steps (the powertrain delivered less than the trace asked
+/// for): a hand-over transient, or an underpowered vehicle.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct LimitedRun {
+    pub from_s: f64,
+    pub to_s: f64,
+    pub from_kmh: f64,
+    pub to_kmh: f64,
+    pub steps: usize,
+    /// What limited the first step of the run.
+    pub limit: StepStatus,
+}
+
+/// The summary of one launch. SI, plus km/h and rpm where the field says so.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LaunchSummary {
+    pub placement: Placement,
+    pub profile: &'static str,
+    /// The cavity model the vehicle ran on.
+    pub cavity_model: CavityModel,
+    pub dt_s: f64,
+    pub steps: usize,
+    pub duration_s: f64,
+    pub final_speed_kmh: f64,
+    /// Mechanical energy the motor delivered [J].
+    pub motor_energy_j: f64,
+    /// Highest speed at which the motor still gives torque [km/h] (null: never).
+    pub motor_active_until_kmh: Option<f64>,
+    /// Speed up to which the motor covers everything its shaft asks for [km/h] (null: never).
+    pub motor_alone_until_kmh: Option<f64>,
+    /// The motor's shaft speed there [rpm].
+    pub motor_alone_until_rpm: Option<f64>,
+    /// Global slip cr over the steps whose cavity solve is `ok` (null: none).
+    pub cr_min: Option<f64>,
+    pub cr_max: Option<f64>,
+    /// cr range while the motor carries the car alone / after, over `ok` steps.
+    pub cr_motor_alone: Option<Range>,
+    pub cr_after_motor_alone: Option<Range>,
+    /// Energy efficiency of the cavities over the launch, ∫P_out dt / ∫P_in dt, `ok` steps.
+    pub cvt_efficiency_mean: Option<f64>,
+    /// Mechanical energy the engine delivered at its crank [J].
+    pub engine_energy_j: f64,
+    pub fuel_g: f64,
+    /// Time to 100 km/h [s] (null where the launch never gets there).
+    pub time_to_100_kmh_s: Option<f64>,
+    /// Work at the wheels ∫T_9 ω_9 dt [J].
+    pub wheel_energy_j: f64,
+    /// Energy lost in the chain [J] (reductions, cavities, clutch, driveshaft, differential,
+    /// brakes) and put into the engine and driveshaft inertias [J].
+    pub loss_energy_j: f64,
+    pub inertia_energy_j: f64,
+    /// engine + motor − wheels − losses − inertia energy [J] (round-off).
+    pub energy_residual_j: f64,
+    pub gross_slip_steps: usize,
+    /// Steps whose cavity solve is anything but `ok`.
+    pub cavity_not_ok_steps: usize,
+    /// Steps the engine could not carry (run at full load, behind the trace).
+    pub engine_overload_steps: usize,
+    pub engine_overspeed_steps: usize,
+    /// Steps whose demand the chain could not deliver (run on what it delivered).
+    pub unmet_demand_steps: usize,
+    pub not_converged_steps: usize,
+    /// Every step met the trace's demand: no overload, overspeed or unmet demand.
+    pub feasible: bool,
+    /// Largest trace speed − achieved speed [km/h] (0: the trace was met throughout).
+    pub trace_miss_speed_kmh: f64,
+    /// |trace distance − achieved distance| / trace distance [-].
+    pub trace_miss_distance_fraction: f64,
+    /// Steps that start behind the trace.
+    pub steps_behind: usize,
+    /// The runs of limited steps (hand-overs), in time order.
+    pub limited_runs: Vec<LimitedRun>,
+    /// ok, trace_miss (beyond the tolerances), engine_overspeed.
+    pub status: LaunchStatus,
+    pub max_engine_power_w: f64,
+    /// Cavity solves during the launch (0 on the map model).
+    pub cavity_solves: u64,
+    /// Cavity solves that built the map this launch ran on (shared by every launch on the
+    /// same design in the batch; 0 on the exact model).
+    pub map_solves: u64,
+}
+
+impl LaunchSummary {
+    /// The launch is `ok` (see [`LaunchStatus::Ok`]).
+    pub fn ok(&self) -> bool {
+        self.status == LaunchStatus::Ok
+    }
+}
+
+/// Linear interpolation of `y` where `x` crosses `x0` between two points.
+fn cross(x_a: f64, x_b: f64, x0: f64, y_a: f64, y_b: f64) -> f64 {
+    if (x_b - x_a).abs() < 1e-300 {
+        return y_a;
+    }
+    let f = ((x0 - x_a) / (x_b - x_a)).clamp(0.0, 1.0);
+    y_a + f * (y_b - y_a)
+}
+
+const KMH: f64 = 3.6;
+
+/// Speed [km/h] above which the motor gives no more torque.
+fn motor_active_until(s: &[StepRecord], motor_max: f64) -> Option<f64> {
+    s.iter().rposition(|r| r.motor_torque > 1e-9).map(|j| {
+        if j + 1 < s.len() && s[j].motor_speed <= motor_max && s[j + 1].motor_speed > motor_max {
+            cross(
+                s[j].motor_speed,
+                s[j + 1].motor_speed,
+                motor_max,
+                s[j].speed,
+                s[j + 1].speed,
+            ) * KMH
+        } else {
+            s[j].speed * KMH
+        }
+    })
+}
+
+/// The end of the first run of `motor_alone` steps: (speed [km/h], motor speed [rpm]).
+fn motor_alone_until(s: &[StepRecord], motor_max: f64) -> Option<(f64, f64)> {
+    let first = s.iter().position(|r| r.motor_alone)?;
+    let j = s[first..]
+        .iter()
+        .position(|r| !r.motor_alone)
+        .map_or(s.len() - 1, |k| first + k - 1);
+    let (v, w) = if j + 1 < s.len() {
+        let (a, b) = (&s[j], &s[j + 1]);
+        if a.motor_speed <= motor_max && b.motor_speed > motor_max {
+            (
+                cross(a.motor_speed, b.motor_speed, motor_max, a.speed, b.speed),
+                motor_max,
+            )
+        } else {
+            let (ma, mb) = (
+                a.motor_available_torque - a.motor_needed_torque,
+                b.motor_available_torque - b.motor_needed_torque,
+            );
+            (
+                cross(ma, mb, 0.0, a.speed, b.speed),
+                cross(ma, mb, 0.0, a.motor_speed, b.motor_speed),
+            )
+        }
+    } else {
+        (s[j].speed, s[j].motor_speed)
+    };
+    Some((v * KMH, rad_s_to_rpm(w)))
+}
+
+/// The runs of consecutive limited steps.
+fn limited_runs(s: &[StepRecord]) -> Vec<LimitedRun> {
+    let mut runs: Vec<LimitedRun> = Vec::new();
+    let mut prev_limited = false;
+    for r in s {
+        let lim = r.step_status.is_limited();
+        if lim {
+            match runs.last_mut() {
+                Some(run) if prev_limited => {
+                    run.to_s = r.time;
+                    run.to_kmh = r.speed * KMH;
+                    run.steps += 1;
+                }
+                _ => runs.push(LimitedRun {
+                    from_s: r.time,
+                    to_s: r.time,
+                    from_kmh: r.speed * KMH,
+                    to_kmh: r.speed * KMH,
+                    steps: 1,
+                    limit: r.step_status,
+                }),
+            }
+        }
+        prev_limited = lim;
+    }
+    runs
+}
+
+/// Summarize a time series. `solves` are the launch's own cavity solves, `map_solves` those
+/// of the map it ran on.
+pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u64) -> LaunchSummary {
+    let s = &ts.steps;
+    let last = s.last().copied().unwrap_or_default();
+    let motor_max = case.vehicle.motor.max_speed();
+    let alone_until = motor_alone_until(s, motor_max);
+    let ok = |r: &&StepRecord| r.cavity_status == Status::Ok;
+    let cr = range_of(s.iter().filter(ok).map(|r| r.cr));
+    let cr_alone = range_of(s.iter().filter(ok).filter(|r| r.motor_alone).map(|r| r.cr));
+    let alone_end = alone_until.map(|(v, _)| v / KMH);
+    let cr_after = alone_end.and_then(|v_end| {
+        range_of(
+            s.iter()
+                .filter(ok)
+                .filter(|r| r.speed > v_end && !r.motor_alone)
+                .map(|r| r.cr),
+        )
+    });
+    // CVT energy efficiency over ok steps (rectangle rule on the steps' powers).
+    let (mut e_in, mut e_out) = (0.0, 0.0);
+    for r in s.iter().filter(ok) {
+        e_in += r.torque[1] * r.omega[1];
+        e_out += r.torque[2] * r.omega[2];
+    }
+    let time_to_100 = s
+        .windows(2)
+        .find(|w| w[0].speed < KMH_100 && w[1].speed >= KMH_100)
+        .map(|w| cross(w[0].speed, w[1].speed, KMH_100, w[0].time, w[1].time));
+    let dt = case.dt;
+    let integ = |f: &dyn Fn(&StepRecord) -> f64| -> f64 {
+        s.windows(2).map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * dt).sum()
+    };
+    let loss = integ(&|r| {
+        r.loss_input_reduction
+            + r.loss_cvt
+            + r.loss_output_reduction
+            + r.loss_clutch
+            + r.loss_driveshaft
+            + r.loss_differential
+            + r.loss_brake
+    });
+    let inertia = integ(&|r| r.inertia_power_engine + r.inertia_power_driveshaft);
+    let count = |f: &dyn Fn(&StepRecord) -> bool| s.iter().filter(|r| f(r)).count();
+    let overload = count(&|r| r.step_status == StepStatus::EngineOverload);
+    let overspeed = count(&|r| r.step_status == StepStatus::EngineOverspeed);
+    let unmet = count(&|r| r.step_status == StepStatus::UnmetDemand);
+    let (miss_speed, miss_dist, behind) = trace_miss(s, dt);
+    let status = if overspeed > 0 {
+        LaunchStatus::EngineOverspeed
+    } else if miss_speed > TRACE_MISS_SPEED_TOL_MPS || miss_dist > TRACE_MISS_DIST_TOL {
+        LaunchStatus::TraceMiss
+    } else {
+        LaunchStatus::Ok
+    };
+    LaunchSummary {
+        placement: case.placement,
+        profile: case.profile.name(),
+        cavity_model: case.cavity,
+        dt_s: dt,
+        steps: s.len(),
+        duration_s: last.time,
+        final_speed_kmh: last.speed * KMH,
+        motor_energy_j: last.motor_energy,
+        motor_active_until_kmh: motor_active_until(s, motor_max),
+        motor_alone_until_kmh: alone_until.map(|x| x.0),
+        motor_alone_until_rpm: alone_until.map(|x| x.1),
+        cr_min: cr.map(|r| r.min),
+        cr_max: cr.map(|r| r.max),
+        cr_motor_alone: cr_alone,
+        cr_after_motor_alone: cr_after,
+        cvt_efficiency_mean: if e_in > 0.0 { Some(e_out / e_in) } else { None },
+        engine_energy_j: last.engine_energy,
+        fuel_g: last.fuel_mass,
+        time_to_100_kmh_s: time_to_100,
+        wheel_energy_j: last.wheel_energy,
+        loss_energy_j: loss,
+        inertia_energy_j: inertia,
+        energy_residual_j: last.engine_energy + last.motor_energy - last.wheel_energy - loss - inertia,
+        gross_slip_steps: count(&|r| r.cavity_status == Status::GrossSlip),
+        cavity_not_ok_steps: count(&|r| r.cavity_status != Status::Ok),
+        engine_overload_steps: overload,
+        engine_overspeed_steps: overspeed,
+        unmet_demand_steps: unmet,
+        not_converged_steps: count(&|r| r.step_status == StepStatus::NotConverged),
+        feasible: overload + overspeed + unmet == 0,
+        trace_miss_speed_kmh: miss_speed * KMH,
+        trace_miss_distance_fraction: miss_dist,
+        steps_behind: behind,
+        limited_runs: limited_runs(s),
+        status,
+        max_engine_power_w: s.iter().map(|r| r.engine_power).fold(0.0, f64::max),
+        cavity_solves: solves,
+        map_solves,
+    }
+}
+
+/// The change of a launch summary when the time step is halved.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepHalving {
+    pub dt_s: f64,
+    pub dt_half_s: f64,
+    /// (metric, value at dt, value at dt/2, relative change) for every numeric summary
+    /// metric that both runs have.
+    pub metrics: Vec<(String, f64, f64, f64)>,
+    /// The largest relative change over the metrics.
+    pub max_relative_change: f64,
+}
+
+fn metrics_of(s: &LaunchSummary) -> Vec<(&'static str, Option<f64>)> {
+    vec![
+        ("motor_energy_j", Some(s.motor_energy_j)),
+        ("motor_active_until_kmh", s.motor_active_until_kmh),
+        ("motor_alone_until_kmh", s.motor_alone_until_kmh),
+        ("motor_alone_until_rpm", s.motor_alone_until_rpm),
+        ("cr_min", s.cr_min),
+        ("cr_max", s.cr_max),
+        ("cvt_efficiency_mean", s.cvt_efficiency_mean),
+        ("engine_energy_j", Some(s.engine_energy_j)),
+        ("fuel_g", Some(s.fuel_g)),
+        ("time_to_100_kmh_s", s.time_to_100_kmh_s),
+        ("wheel_energy_j", Some(s.wheel_energy_j)),
+    ]
+}
+
+/// Compare two summaries of the same launch at dt and dt/2.
+pub fn compare_halving(coarse: &LaunchSummary, fine: &LaunchSummary) -> StepHalving {
+    let mut metrics = Vec::new();
+    let mut worst: f64 = 0.0;
+    for ((name, a), (_, b)) in metrics_of(coarse).into_iter().zip(metrics_of(fine)) {
+        if let (Some(a), Some(b)) = (a, b) {
+            let rel = if a == b {
+                0.0
+            } else {
+                (b - a).abs() / a.abs().max(b.abs()).max(1e-12)
+            };
+            worst = worst.max(rel);
+            metrics.push((name.to_string(), a, b, rel));
+        }
+    }
+    StepHalving {
+        dt_s: coarse.dt_s,
+        dt_half_s: fine.dt_s,
+        metrics,
+        max_relative_change: worst,
+    }
+}

@@ -1,0 +1,268 @@
+//! The cavity map as the vehicle's cavity model, and trace following: the paper's three
+//! launches on the map agree with the exact model (CPU) within the tolerances, an
+//! underpowered vehicle completes its launch behind the trace and is not `ok`, a vehicle that
+//! meets its trace has zero miss, and the books close with a trace miss.
+
+use std::sync::OnceLock;
+use tcvt::batch::Solver;
+use tcvt::physics::Status;
+use tcvt::vehicle::launch::{
+    run_launches, CavityModel, LaunchCase, LaunchOutcome, LaunchStatus, LaunchSummary, StepStatus,
+    TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS,
+};
+use tcvt::vehicle::{Placement, Profile};
+
+const DT: f64 = 0.1;
+const PLACEMENTS: [Placement; 3] = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft];
+
+/// The paper's three cases on the exact model, then on the map, in one batch.
+fn paper() -> &'static [LaunchOutcome] {
+    static CELL: OnceLock<Vec<LaunchOutcome>> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let mut cases: Vec<LaunchCase> = Vec::new();
+        for cavity in [CavityModel::Exact, CavityModel::Map] {
+            cases.extend(PLACEMENTS.into_iter().map(|p| LaunchCase {
+                dt: DT,
+                cavity,
+                ..LaunchCase::paper(p)
+            }));
+        }
+        run_launches(&Solver::cpu(), &cases).expect("the paper's launches run")
+    })
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+/// The cr range of a summary. (The split at the end of the motor-alone phase is not compared:
+/// its last steps, with the motor at its limit, flip between alone and not on round-off.)
+fn cr_figures(s: &LaunchSummary) -> [(&'static str, Option<f64>); 2] {
+    [("cr_min", s.cr_min), ("cr_max", s.cr_max)]
+}
+
+#[test]
+fn map_agrees_with_exact_on_the_papers_launches() {
+    let o = paper();
+    for k in 0..PLACEMENTS.len() {
+        let (e, m) = (&o[k].summary, &o[k + PLACEMENTS.len()].summary);
+        let name = e.placement.as_str();
+        eprintln!("{name}: exact {e:#?}\nmap {m:#?}");
+        assert_eq!(e.cavity_model, CavityModel::Exact);
+        assert_eq!(m.cavity_model, CavityModel::Map);
+        assert_eq!(m.cavity_solves, 0, "{name}: a map launch makes no solver call");
+        assert!(m.map_solves > 0);
+        for (what, x, y, tol) in [
+            ("motor energy", e.motor_energy_j, m.motor_energy_j, 2e-3),
+            ("engine energy", e.engine_energy_j, m.engine_energy_j, 2e-3),
+            ("loss energy", e.loss_energy_j, m.loss_energy_j, 2e-3),
+            ("fuel", e.fuel_g, m.fuel_g, 5e-3),
+        ] {
+            assert!(
+                rel(x, y) <= tol,
+                "{name}: {what} exact {x} map {y} ({:.2e})",
+                rel(x, y)
+            );
+        }
+        for (what, x, y) in [
+            (
+                "motor alone until",
+                e.motor_alone_until_kmh,
+                m.motor_alone_until_kmh,
+            ),
+            (
+                "motor active until",
+                e.motor_active_until_kmh,
+                m.motor_active_until_kmh,
+            ),
+        ] {
+            assert_eq!(x.is_some(), y.is_some(), "{name}: {what} {x:?} vs {y:?}");
+            if let (Some(x), Some(y)) = (x, y) {
+                assert!((x - y).abs() <= 0.2, "{name}: {what} exact {x} km/h map {y} km/h");
+            }
+        }
+        // cr below 10 %: the summary's range, and every step both models solve `ok`.
+        for ((what, x), (_, y)) in cr_figures(e).into_iter().zip(cr_figures(m)) {
+            if let (Some(x), Some(y)) = (x, y) {
+                if x < 0.1 && y < 0.1 {
+                    assert!(
+                        rel(x, y) <= 0.03,
+                        "{name}: {what} exact {x} map {y} ({:.2e})",
+                        rel(x, y)
+                    );
+                }
+            }
+        }
+        let mut compared = 0;
+        for (a, b) in o[k]
+            .series
+            .steps
+            .iter()
+            .zip(&o[k + PLACEMENTS.len()].series.steps)
+        {
+            if a.cavity_status == Status::Ok && b.cavity_status == Status::Ok && a.cr < 0.1 && b.cr < 0.1 {
+                compared += 1;
+                assert!(
+                    rel(a.cr, b.cr) <= 0.03,
+                    "{name} at {} s: cr exact {} map {} ({:.2e})",
+                    a.time,
+                    a.cr,
+                    b.cr,
+                    rel(a.cr, b.cr)
+                );
+            }
+        }
+        assert!(
+            compared > 50,
+            "{name}: {compared} steps with cr below 10 % on both"
+        );
+        assert_eq!(e.steps, m.steps, "{name}");
+    }
+}
+
+/// The paper's three cases are `ok` on both cavity models: any hand-over step the
+/// powertrain could not carry keeps the vehicle within the trace-miss tolerances, and is
+/// flagged in the time series and counted in the summary.
+#[test]
+fn papers_launches_are_ok_and_their_hand_overs_are_flagged() {
+    for o in paper() {
+        let s = &o.summary;
+        let name = format!("{} on {}", s.placement, s.cavity_model);
+        assert_eq!(s.status, LaunchStatus::Ok, "{name}: {s:#?}");
+        assert!(s.trace_miss_speed_kmh <= TRACE_MISS_SPEED_TOL_MPS * 3.6, "{name}");
+        assert!(s.trace_miss_distance_fraction <= TRACE_MISS_DIST_TOL, "{name}");
+        let limited = o
+            .series
+            .steps
+            .iter()
+            .filter(|r| r.step_status.is_limited())
+            .count();
+        assert_eq!(limited, s.engine_overload_steps + s.unmet_demand_steps, "{name}");
+        assert_eq!(
+            limited,
+            s.limited_runs.iter().map(|r| r.steps).sum::<usize>(),
+            "{name}"
+        );
+        // A step behind the trace follows a limited step, or another step behind.
+        for w in o.series.steps.windows(2) {
+            if w[1].speed_deficit() > 0.0 {
+                assert!(
+                    w[0].step_status.is_limited() || w[0].speed_deficit() > 0.0,
+                    "{name}: behind at {} s without a cause",
+                    w[1].time
+                );
+            }
+        }
+    }
+}
+
+/// An engine with half its full-load torque cannot follow the paper's launch: the vehicle
+/// completes it behind the trace, the miss is reported and the launch is not `ok`; every
+/// step's books still close.
+#[test]
+fn underpowered_vehicle_completes_its_launch_behind_the_trace() {
+    let mut c = LaunchCase {
+        dt: DT,
+        cavity: CavityModel::Map,
+        ..LaunchCase::paper(Placement::None)
+    };
+    for t in &mut c.vehicle.engine.full_load_torque {
+        *t *= 0.5;
+    }
+    let o = run_launches(&Solver::cpu(), &[c])
+        .expect("runs behind the trace")
+        .remove(0);
+    let s = &o.summary;
+    eprintln!("{s:#?}");
+    assert_eq!(s.steps, 251, "the whole 25-s launch");
+    assert!(s.engine_overload_steps > 0);
+    assert!(s.steps_behind > 0);
+    assert!(
+        s.trace_miss_speed_kmh > TRACE_MISS_SPEED_TOL_MPS * 3.6
+            || s.trace_miss_distance_fraction > TRACE_MISS_DIST_TOL,
+        "{s:#?}"
+    );
+    assert_eq!(s.status, LaunchStatus::TraceMiss);
+    assert!(!s.ok());
+    assert!(s.final_speed_kmh < 27.8 * 3.6 - 1.0, "ends behind the trace");
+    let worst = o
+        .series
+        .steps
+        .iter()
+        .map(|r| r.speed_deficit())
+        .fold(0.0, f64::max);
+    assert!((worst * 3.6 - s.trace_miss_speed_kmh).abs() < 1e-9);
+    for r in &o.series.steps {
+        assert!(r.speed_deficit() >= 0.0, "never ahead of the trace");
+        assert!(r.engine_torque <= r.engine_full_load_torque * (1.0 + 1e-9) + 1e-9);
+        let scale = r.power_scale().max(1.0);
+        assert!(
+            r.power_residual().abs() <= 1e-9 * scale,
+            "t = {}: residual {} W",
+            r.time,
+            r.power_residual()
+        );
+    }
+    assert!(s.energy_residual_j.abs() <= 1e-9 * (s.engine_energy_j.abs() + s.motor_energy_j.abs()));
+}
+
+/// A gentle launch the powertrain always meets: no step behind, zero miss, `ok`, and the
+/// speed is the trace's at every step.
+#[test]
+fn a_vehicle_that_meets_its_trace_has_zero_miss() {
+    let c = LaunchCase {
+        dt: 0.25,
+        cavity: CavityModel::Map,
+        profile: Profile::ConstantAcceleration {
+            final_speed: 15.0,
+            duration: 25.0,
+        },
+        ..LaunchCase::paper(Placement::None)
+    };
+    let o = run_launches(&Solver::cpu(), &[c.clone()]).unwrap().remove(0);
+    let s = &o.summary;
+    assert!(s.feasible, "{s:#?}");
+    assert_eq!(s.steps_behind, 0);
+    assert_eq!(s.trace_miss_speed_kmh, 0.0);
+    assert_eq!(s.trace_miss_distance_fraction, 0.0);
+    assert!(s.limited_runs.is_empty());
+    assert_eq!(s.status, LaunchStatus::Ok);
+    for r in &o.series.steps {
+        assert_eq!(r.speed, c.profile.speed_accel(r.time).0);
+        assert_eq!(r.step_status, StepStatus::Ok);
+    }
+}
+
+/// The built-in default sweep runs its launches on the map; its three Table 3 designs (the
+/// paper's cases a, b, c) come out `ok`, as the sweep writes them.
+#[test]
+fn default_sweeps_table3_launches_are_ok_on_the_map() {
+    let spec = tcvt::sweep::default_spec().unwrap();
+    assert_eq!(spec.launch_cavity, CavityModel::Map, "the sweeps' default");
+    let vehicle = tcvt::vehicle::Vehicle::default();
+    let table3 = tcvt::design::Design::default();
+    let cases: Vec<LaunchCase> = (0..spec.total)
+        .map(|i| spec.design(i))
+        .filter(|g| g.design.geometry == table3.geometry)
+        .flat_map(|g| {
+            spec.launches
+                .iter()
+                .map(|l| tcvt::sweep::runner::launch_case(&spec, &vehicle, &g, l).unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let placements: Vec<Placement> = cases.iter().map(|c| c.placement).collect();
+    assert_eq!(placements.len(), 3, "{placements:?}");
+    for p in PLACEMENTS {
+        assert!(placements.contains(&p), "{p}");
+    }
+    for o in run_launches(&Solver::cpu(), &cases).unwrap() {
+        let s = &o.summary;
+        assert_eq!(s.cavity_model, CavityModel::Map);
+        assert_eq!(s.status, LaunchStatus::Ok, "{}: {s:#?}", s.placement);
+    }
+}
