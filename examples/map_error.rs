@@ -37,7 +37,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         r
     };
     let (lo, hi) = tcvt::vehicle::control::ratio_limits(&d).unwrap();
-    let mut bands: Vec<(&str, f64, f64, Vec<f64>, Vec<f64>)> = vec![
+    // (label, cr from, cr to, cr errors, efficiency errors)
+    type Band<'a> = (&'a str, f64, f64, Vec<f64>, Vec<f64>);
+    let mut bands: Vec<Band> = vec![
         ("cr < 1 %", 0.0, 0.01, vec![], vec![]),
         ("1 % ≤ cr < 3 %", 0.01, 0.03, vec![], vec![]),
         ("3 % ≤ cr < 10 %", 0.03, 0.1, vec![], vec![]),

@@ -3,11 +3,12 @@
 //! three cases, default dt 0.05 s) or `-- default` (every launch of the built-in default
 //! sweep, at its dt). CPU backend. Prints one markdown row per launch: relative differences
 //! of the energies and the fuel, absolute differences of the motor speeds [km/h], the
-//! largest relative difference of the cr figures below 10 %, both statuses and the times.
+//! differences of cr step by step, both statuses and the times.
 
 use std::time::Instant;
 use tcvt::batch::Solver;
-use tcvt::vehicle::launch::{run_launches, CavityModel, LaunchCase, LaunchSummary};
+use tcvt::physics::Status;
+use tcvt::vehicle::launch::{run_launches, CavityModel, LaunchCase, LaunchOutcome};
 use tcvt::vehicle::{Placement, Vehicle};
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -26,23 +27,22 @@ fn opt_abs(a: Option<f64>, b: Option<f64>) -> String {
     }
 }
 
-/// Largest relative difference of the cr figures both runs have below 10 %.
-fn cr_diff(a: &LaunchSummary, b: &LaunchSummary) -> f64 {
-    let figs = |s: &LaunchSummary| {
-        let r = |x: Option<tcvt::vehicle::launch::Range>| [x.map(|r| r.min), x.map(|r| r.max)];
-        let mut v = vec![s.cr_min, s.cr_max];
-        v.extend(r(s.cr_motor_alone));
-        v.extend(r(s.cr_after_motor_alone));
-        v
-    };
-    figs(a)
-        .into_iter()
-        .zip(figs(b))
-        .filter_map(|(x, y)| match (x, y) {
-            (Some(x), Some(y)) if x < 0.1 && y < 0.1 => Some(rel(x, y)),
-            _ => None,
-        })
-        .fold(0.0, f64::max)
+/// Step by step, where both models' cavities are `ok`: the largest relative difference of cr
+/// for 0.5 % ≤ cr < 10 %, and the largest absolute one below 0.5 % (where cr passes near zero a
+/// relative difference means nothing).
+fn cr_diff(a: &LaunchOutcome, b: &LaunchOutcome) -> (f64, f64) {
+    let (mut r, mut ab) = (0.0f64, 0.0f64);
+    for (x, y) in a.series.steps.iter().zip(&b.series.steps) {
+        if x.cavity_status != Status::Ok || y.cavity_status != Status::Ok {
+            continue;
+        }
+        if x.cr.min(y.cr) >= 5e-3 && x.cr.max(y.cr) < 0.1 {
+            r = r.max(rel(x.cr, y.cr));
+        } else if x.cr.max(y.cr) < 5e-3 {
+            ab = ab.max((x.cr - y.cr).abs());
+        }
+    }
+    (r, ab)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -102,33 +102,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let map = run_launches(&solver, &with(CavityModel::Map))?;
     let t_map = t.elapsed().as_secs_f64();
-    println!("| launch | motor E | engine E | loss E | fuel | alone Δ km/h | active Δ km/h | cr (< 10 %) | status exact / map |");
-    println!("|---|---|---|---|---|---|---|---|---|");
-    let mut worst = [0.0f64; 5];
-    for ((label, e), m) in labels.iter().zip(&exact).zip(&map) {
-        let (e, m) = (&e.summary, &m.summary);
+    println!("| launch | motor E | engine E | loss E | fuel | alone Δ km/h | active Δ km/h | cr rel. (0.5-10 %) | cr abs. (< 0.5 %) | status exact / map |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let mut worst = [0.0f64; 6];
+    for ((label, eo), mo) in labels.iter().zip(&exact).zip(&map) {
+        let (e, m) = (&eo.summary, &mo.summary);
+        let (cr_rel, cr_abs) = cr_diff(eo, mo);
         let d = [
             rel(e.motor_energy_j, m.motor_energy_j),
             rel(e.engine_energy_j, m.engine_energy_j),
             rel(e.loss_energy_j, m.loss_energy_j),
             rel(e.fuel_g, m.fuel_g),
-            cr_diff(e, m),
+            cr_rel,
+            cr_abs,
         ];
-        if std::env::var("CR").is_ok() {
-            eprintln!(
-                "{label}: exact cr {:?} {:?} {:?} {:?}",
-                e.cr_min, e.cr_max, e.cr_motor_alone, e.cr_after_motor_alone
-            );
-            eprintln!(
-                "{label}: map   cr {:?} {:?} {:?} {:?}",
-                m.cr_min, m.cr_max, m.cr_motor_alone, m.cr_after_motor_alone
-            );
-        }
         for (w, x) in worst.iter_mut().zip(d) {
             *w = w.max(x);
         }
         println!(
-            "| {label} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} | {:.1e} | {} / {} |",
+            "| {label} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} | {} | {:.1e} | {:.1e} | {} / {} |",
             d[0],
             d[1],
             d[2],
@@ -136,13 +128,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             opt_abs(e.motor_alone_until_kmh, m.motor_alone_until_kmh),
             opt_abs(e.motor_active_until_kmh, m.motor_active_until_kmh),
             d[4],
+            d[5],
             e.status.as_str(),
             m.status.as_str()
         );
     }
     println!(
-        "\nlargest: motor {:.1e}, engine {:.1e}, loss {:.1e}, fuel {:.1e}, cr {:.1e}",
-        worst[0], worst[1], worst[2], worst[3], worst[4]
+        "\nlargest: motor {:.1e}, engine {:.1e}, loss {:.1e}, fuel {:.1e}, cr rel. {:.1e}, cr abs. {:.1e}",
+        worst[0], worst[1], worst[2], worst[3], worst[4], worst[5]
     );
     let map_solves: u64 = {
         let mut seen: Vec<*const tcvt::vehicle::cavity_map::CavityMap> = Vec::new();

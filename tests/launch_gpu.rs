@@ -54,3 +54,56 @@ fn paper_launches_agree_on_cpu_and_gpu() {
         }
     }
 }
+
+/// Launches on maps built by the GPU backend agree with launches on maps built by the CPU
+/// (the map's nodes carry the f32 solves' noise; the launch itself runs in f64 on either).
+#[test]
+fn map_launches_agree_on_gpu_and_cpu_built_maps() {
+    use tcvt::vehicle::launch::{build_maps, run_launches_on, CavityModel};
+    let ctx = match GpuContext::new() {
+        Ok(c) => c,
+        Err(e) => {
+            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!(
+                "\n*** SKIPPED map_launches_agree_on_gpu_and_cpu_built_maps: no GPU adapter ({e}) ***\n"
+            );
+            return;
+        }
+    };
+    let gpu = Solver::gpu(ctx).expect("GPU solver");
+    let cpu = Solver::cpu();
+    let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
+        .into_iter()
+        .map(|p| LaunchCase {
+            dt: 0.25,
+            cavity: CavityModel::Map,
+            ..LaunchCase::paper(p)
+        })
+        .collect();
+    let on = |maps_by: &Solver| {
+        let maps = build_maps(maps_by, &cases).expect("maps");
+        run_launches_on(&cpu, &cases, maps).expect("launches")
+    };
+    let (c, g) = (on(&cpu), on(&gpu));
+    for (a, b) in c.iter().zip(&g) {
+        let (a, b) = (&a.summary, &b.summary);
+        let name = a.placement.as_str();
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1.0);
+        assert_eq!(a.steps, b.steps, "{name}: steps");
+        assert_eq!(a.status, b.status, "{name}: status");
+        for (what, x, y) in [
+            ("motor_energy_j", a.motor_energy_j, b.motor_energy_j),
+            ("engine_energy_j", a.engine_energy_j, b.engine_energy_j),
+            ("loss_energy_j", a.loss_energy_j, b.loss_energy_j),
+            ("fuel_g", a.fuel_g, b.fuel_g),
+            ("wheel_energy_j", a.wheel_energy_j, b.wheel_energy_j),
+        ] {
+            assert!(
+                rel(x, y) < 1e-3,
+                "{name}: {what} CPU-built map {x} vs GPU-built map {y}"
+            );
+        }
+    }
+}

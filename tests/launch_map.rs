@@ -223,7 +223,9 @@ fn a_vehicle_that_meets_its_trace_has_zero_miss() {
         },
         ..LaunchCase::paper(Placement::None)
     };
-    let o = run_launches(&Solver::cpu(), &[c.clone()]).unwrap().remove(0);
+    let o = run_launches(&Solver::cpu(), std::slice::from_ref(&c))
+        .unwrap()
+        .remove(0);
     let s = &o.summary;
     assert!(s.feasible, "{s:#?}");
     assert_eq!(s.steps_behind, 0);

@@ -202,10 +202,7 @@ fn launch_tables_count_steps_carry_units_and_equal_a_direct_run() {
             opt_u32(&designs, &format!("{l}_gross_slip_steps"), 1),
             Some(s.gross_slip_steps as u32)
         );
-        assert_eq!(
-            strs(&designs, &format!("{l}_status"))[1],
-            s.status.as_str()
-        );
+        assert_eq!(strs(&designs, &format!("{l}_status"))[1], s.status.as_str());
         let rows: Vec<usize> = (0..launches.num_rows())
             .filter(|r| ids[*r] == d_ids[1] && lname[*r] == *l)
             .collect();

@@ -148,8 +148,8 @@ pub struct Node {
     pub output_torque: f64,
 }
 
-/// Interpolation data of a node: ln cr and ln q with their slopes per unit of the node index
-/// (cubic from centred differences for ln cr; monotone PCHIP for ln q).
+/// Interpolation data of a node: cr (as [`to_slip`]) and ln q with their slopes per unit of
+/// the node index (cubic from centred differences for cr; monotone PCHIP for ln q).
 #[derive(Debug, Clone, Copy, Default)]
 struct Hermite {
     lcr: f64,
@@ -533,7 +533,7 @@ impl CavityMap {
             let ii = i + a - 1;
             let inner = a == 1 || a == 2;
             for (b, v) in row.iter_mut().enumerate() {
-                let l = line_index(ii as usize, j + b);
+                let l = line_index(ii, j + b);
                 match self.line_at(l, lt) {
                     LineValue::At(cr, eta) => *v = (cr, eta),
                     LineValue::Clamped(cr, eta) => {
@@ -579,7 +579,7 @@ impl CavityMap {
         } else {
             (p1.0 + fu * (p2.0 - p1.0), p1.1 + fu * (p2.1 - p1.1))
         };
-        let cr = cr.clamp(0.0, 1.0);
+        let cr = cr.min(1.0);
         let ratio = (1.0 - cr) * rho;
         res.status = Status::Ok;
         res.cr = cr;
@@ -632,9 +632,9 @@ impl CavityMap {
         // Outside the axis the end node's efficiency is kept: q scales with the torque.
         let lq = lq + (x_raw - x) * span / last;
         if x_raw == x {
-            LineValue::At(lcr.exp(), lq.exp())
+            LineValue::At(from_slip(lcr), lq.exp())
         } else {
-            LineValue::Clamped(lcr.exp(), lq.exp())
+            LineValue::Clamped(from_slip(lcr), lq.exp())
         }
     }
 }
@@ -742,6 +742,20 @@ fn pchip_slopes(y: &[f64]) -> Vec<f64> {
     d
 }
 
+/// Slip scale of the cr transform [-]: logarithmic above it, linear through zero below.
+const CR_SCALE: f64 = 1e-3;
+
+/// The interpolated form of cr, asinh(cr / [`CR_SCALE`]): ln-like where cr falls as a power
+/// of the load (light loads), linear where cr passes near zero (heavy loads in overdrive on
+/// some geometries).
+fn to_slip(cr: f64) -> f64 {
+    (cr / CR_SCALE).asinh()
+}
+
+fn from_slip(s: f64) -> f64 {
+    CR_SCALE * s.sinh()
+}
+
 /// Slopes of `y` on a unit-spaced grid from centred differences (one-sided second order at
 /// the ends): the cubic Hermite interpolant is third-order accurate, not shape-preserving.
 fn centred_slopes(y: &[f64]) -> Vec<f64> {
@@ -785,7 +799,7 @@ fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
             })
             .collect()
     };
-    let lcr = value(&|r| r.cr.max(1e-12).ln());
+    let lcr = value(&|r| to_slip(r.cr));
     let lq = value(&|r| (r.input_torque * r.efficiency).max(1e-300).ln());
     let (dlcr, dlq) = (centred_slopes(&lcr), pchip_slopes(&lq));
     (0..n)

@@ -293,7 +293,7 @@ impl CaseRun {
         if rec.engine_torque > rec.engine_full_load_torque * (1.0 + 1e-9) + 1e-9 {
             return Some(Mode::FullLoad);
         }
-        let noise = (10.0 * tol).max(1e-6) * self.plan.t9_req.abs().max(1.0);
+        let noise = step::torque_noise(self.plan.t9_req, tol);
         (rec.wheel_torque_deficit > noise).then_some(Mode::Delivered)
     }
 

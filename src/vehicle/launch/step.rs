@@ -433,6 +433,12 @@ pub(super) fn close_step(
     rec
 }
 
+/// A wheel-torque-sized difference below what the step iteration resolves (10× its tolerance,
+/// at least 1e-6, relative to the wheel demand) [N·m].
+pub(super) fn torque_noise(t9_req: f64, iteration_tol: f64) -> f64 {
+    (10.0 * iteration_tol).max(1e-6) * t9_req.abs().max(1.0)
+}
+
 /// Every stage's loss `P_in − P_out` and the inertia powers.
 fn book_losses(
     rec: &mut StepRecord,
@@ -467,10 +473,9 @@ fn step_status(case: &LaunchCase, p: &Plan, rec: &StepRecord, iteration_tol: f64
     };
     match p.mode {
         Mode::Demand => {
-            // A deficit below what the step iteration resolves (10× its tolerance, at least
-            // 1e-6) is convergence noise, not an unmet demand.
-            let tol = (10.0 * iteration_tol).max(1e-6) * p.t9_req.abs().max(1.0);
-            if rec.wheel_torque_deficit > tol {
+            // A deficit below what the step iteration resolves is convergence noise, not an
+            // unmet demand.
+            if rec.wheel_torque_deficit > torque_noise(p.t9_req, iteration_tol) {
                 s = StepStatus::UnmetDemand;
             }
         }
