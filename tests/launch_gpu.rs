@@ -1,31 +1,20 @@
 //! A launch on the GPU backend gives the CPU's results within the GPU tolerances.
-//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1.
+//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1 (tests/common/gpu.rs).
 
+mod common;
+
+use common::gpu::context_or_skip as gpu_context;
+use common::paper_launches;
 use tcvt::batch::Solver;
-use tcvt::gpu::GpuContext;
-use tcvt::vehicle::launch::{run_launches, LaunchCase};
-use tcvt::vehicle::Placement;
+use tcvt::vehicle::launch::run_launches;
 
 #[test]
 fn paper_launches_agree_on_cpu_and_gpu() {
-    let ctx = match GpuContext::new() {
-        Ok(c) => c,
-        Err(e) => {
-            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("\n*** SKIPPED paper_launches_agree_on_cpu_and_gpu: no GPU adapter ({e}) ***\n");
-            return;
-        }
+    let Some(ctx) = gpu_context("paper_launches_agree_on_cpu_and_gpu") else {
+        return;
     };
     let gpu = Solver::gpu(ctx).expect("GPU solver");
-    let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
-        .into_iter()
-        .map(|p| LaunchCase {
-            dt: 0.25,
-            ..LaunchCase::paper(p)
-        })
-        .collect();
+    let cases = paper_launches(0.25);
     let c = run_launches(&Solver::cpu(), &cases).expect("CPU launches");
     let g = run_launches(&gpu, &cases).expect("GPU launches");
     for (a, b) in c.iter().zip(&g) {
@@ -59,27 +48,17 @@ fn paper_launches_agree_on_cpu_and_gpu() {
 /// (the map's nodes carry the f32 solves' noise; the launch itself runs in f64 on either).
 #[test]
 fn map_launches_agree_on_gpu_and_cpu_built_maps() {
-    use tcvt::vehicle::launch::{build_maps, run_launches_on, CavityModel};
-    let ctx = match GpuContext::new() {
-        Ok(c) => c,
-        Err(e) => {
-            if std::env::var("TCVT_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("TCVT_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!(
-                "\n*** SKIPPED map_launches_agree_on_gpu_and_cpu_built_maps: no GPU adapter ({e}) ***\n"
-            );
-            return;
-        }
+    use tcvt::vehicle::launch::{build_maps, run_launches_on, CavityModel, LaunchCase};
+    let Some(ctx) = gpu_context("map_launches_agree_on_gpu_and_cpu_built_maps") else {
+        return;
     };
     let gpu = Solver::gpu(ctx).expect("GPU solver");
     let cpu = Solver::cpu();
-    let cases: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
+    let cases: Vec<_> = paper_launches(0.25)
         .into_iter()
-        .map(|p| LaunchCase {
-            dt: 0.25,
+        .map(|c| LaunchCase {
             cavity: CavityModel::Map,
-            ..LaunchCase::paper(p)
+            ..c
         })
         .collect();
     let on = |maps_by: &Solver| {

@@ -10,9 +10,8 @@ use parquet::basic::Compression;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use std::path::Path;
 use tcvt::design::{Design, RANGES};
-use tcvt::output::Kind;
 use tcvt::physics::{solve, OperatingPoint, SolverConfig};
-use tcvt::sweep::tables::{design_columns, field_column, MAP_COLUMNS};
+use tcvt::sweep::tables::{design_columns, field_column, map_columns};
 use tcvt::sweep::SweepSpec;
 
 const SWEEP: &str = r#"
@@ -29,17 +28,6 @@ theta_deg = [-20.0, 0.0, 20.0, 40.0]   # 40 deg is past the tilt limit: infeasib
 input_torque = [0.0, 30.0]             # 0: no_load
 input_speed_rpm = [2000.0]
 "#;
-
-fn kind_type(k: Kind) -> DataType {
-    match k {
-        Kind::F64 | Kind::OptF64 => DataType::Float64,
-        Kind::U32 | Kind::OptU32 => DataType::UInt32,
-        Kind::U64 => DataType::UInt64,
-        Kind::I64 => DataType::Int64,
-        Kind::Bool => DataType::Boolean,
-        Kind::Str => DataType::Utf8,
-    }
-}
 
 fn concat(b: &[RecordBatch]) -> RecordBatch {
     arrow::compute::concat_batches(&b[0].schema(), b).unwrap()
@@ -72,13 +60,13 @@ fn str_col(b: &RecordBatch, name: &str) -> Vec<String> {
         .collect()
 }
 
-fn check_schema_and_metadata(path: &Path, cols: &[tcvt::output::ColumnSpec], rows: i64) {
+fn check_schema_and_metadata<T: tcvt::output::Rows>(path: &Path, cols: &tcvt::output::Table<T>, rows: i64) {
     let batches = read(path);
     let schema = batches[0].schema();
     assert_eq!(schema.fields().len(), cols.len(), "{}", path.display());
     for (f, c) in schema.fields().iter().zip(cols) {
         assert_eq!(f.name(), c.name);
-        assert_eq!(f.data_type(), &kind_type(c.kind), "{}", c.name);
+        assert_eq!(f.data_type(), &c.kind.data_type(), "{}", c.name);
         assert_eq!(
             f.metadata().get("unit").map(String::as_str),
             Some(c.unit),
@@ -141,7 +129,7 @@ fn tables_read_back_with_units_and_equal_a_direct_solve() {
     for c in 0..4 {
         let p = out.join(format!("maps/chunk={c:06}/part-0.parquet"));
         let rows = if c < 3 { 5 * points } else { points } as i64;
-        check_schema_and_metadata(&p, MAP_COLUMNS, rows);
+        check_schema_and_metadata(&p, map_columns(), rows);
         map_batches.extend(read(&p));
     }
     assert!(!out.join("maps/chunk=000004").exists());

@@ -36,12 +36,13 @@
 
 use crate::batch::{BatchError, Job, Solver};
 use crate::design::Design;
-use crate::output::{ColumnSpec, Kind, OutputError, Row, TableWriter};
+use crate::output::{Column, OutputError, Rows, Table, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
 use crate::vehicle::control::{ideal_ratio, ratio_limits, theta_for_ideal_ratio};
 use crate::vehicle::launch::LaunchCase;
 use crate::vehicle::motor::Placement;
 use std::path::Path;
+use std::sync::OnceLock;
 
 /// Nodes on the ratio axis.
 pub const N_RATIO: usize = 17;
@@ -135,6 +136,58 @@ pub struct Line {
     pub below: Status,
     /// The line is not `ok` at any torque (e.g. infeasible geometry): its status.
     pub never: Option<Status>,
+    /// The lightest torque past a Hertz hard limit at this tilt [N·m] and that limit's status
+    /// (`hertz_geometry` or `hertz_pressure`, docs/validity.md); None: none below
+    /// [`HERTZ_SEARCH_MAX`] × T_max. It depends on the cam load and the tilt alone, so it is
+    /// found without the solver and [`CavityMap::eval`] answers it at the query's torque.
+    pub hertz_limit: Option<(f64, Status)>,
+}
+
+/// How far above T_max [`Line::hertz_limit`] is searched (an interpolation anchor for the
+/// lines next to one whose limit lies inside the map).
+pub const HERTZ_SEARCH_MAX: f64 = 16.0;
+
+/// The lightest torque into one cavity at tilt `theta` past a Hertz hard limit, within
+/// [`FLOOR`]·`t_max` .. [`HERTZ_SEARCH_MAX`]·`t_max` (bisection in ln T to 1e-6: p0 and the
+/// contact size grow with the cam load).
+fn hertz_limit(design: &Design, theta: f64, t_max: f64) -> Option<(f64, Status)> {
+    use crate::physics::geometry::{cavity_geometry, Attitude};
+    use crate::physics::validity::{check, contact_sizes};
+    let geo = cavity_geometry(
+        design,
+        Attitude {
+            theta,
+            alpha: 0.0,
+            beta: 0.0,
+        },
+    )
+    .ok()?;
+    let limit = |t: f64| check(design, &contact_sizes(design, &geo, t), None).limit;
+    let (mut lo, mut hi) = ((t_max * FLOOR).ln(), (t_max * HERTZ_SEARCH_MAX).ln());
+    let status = limit(hi.exp())?;
+    if limit(lo.exp()).is_some() {
+        return Some((lo.exp(), status));
+    }
+    while hi - lo > 1e-6 {
+        let mid = 0.5 * (lo + hi);
+        if limit(mid.exp()).is_some() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi.exp(), limit(hi.exp()).unwrap_or(status)))
+}
+
+/// A Hertz hard limit (the map answers it from [`Line::hertz_limit`], not from the nodes).
+fn is_hertz(s: Status) -> bool {
+    matches!(s, Status::HertzGeometry | Status::HertzPressure)
+}
+
+/// Whether a node's numbers are a solved state: `ok`, or past a Hertz limit with the slip
+/// solve completed (the solver keeps the numbers; docs/validity.md).
+fn usable(status: Status, cr: f64, efficiency: f64, ratio: f64) -> bool {
+    status == Status::Ok || (is_hertz(status) && cr.is_finite() && efficiency > 0.0 && ratio > 0.0)
 }
 
 /// One node of the map: a solved operating point.
@@ -346,12 +399,15 @@ impl CavityMap {
         let mut lines = Vec::with_capacity(n_lines);
         let mut nodes = Vec::with_capacity(n_lines * N_TORQUE);
         let mut herm = Vec::with_capacity(n_lines * N_TORQUE);
+        let hertz: Vec<Option<(f64, Status)>> = (0..N_RATIO)
+            .map(|i| hertz_limit(&r.design, a.theta[i], r.torque_max))
+            .collect();
         for (l, b) in br.iter().enumerate() {
             let (i, j) = (l / N_SPEED, l % N_SPEED);
             let row = &res[l * N_TORQUE..(l + 1) * N_TORQUE];
             let ts = node_torques(b.hi, r.torque_max);
             let mut never = b.never;
-            if never.is_none() && row.iter().all(|x| x.status != Status::Ok) {
+            if never.is_none() && row.iter().all(|x| !usable(x.status, x.cr, x.efficiency, x.ratio)) {
                 never = Some(row[0].status);
             }
             lines.push(Line {
@@ -361,6 +417,7 @@ impl CavityMap {
                 boundary_torque: b.hi,
                 below: b.below,
                 never,
+                hertz_limit: hertz[i],
             });
             for (x, &t) in row.iter().zip(&ts) {
                 nodes.push(Node {
@@ -522,6 +579,22 @@ impl CavityMap {
             res.status = self.lines[heaviest.0].below;
             return res;
         }
+        // The Hertz hard limits: the limit torque interpolated linearly in ln T over the
+        // cell's two tilts (it does not depend on the speed).
+        let ln_hertz = |ii: usize| {
+            self.lines[line_index(ii, 0)]
+                .hertz_limit
+                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.ln())
+        };
+        let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
+        if lt >= ln_h {
+            let side = if fu < 0.5 { [i, i + 1] } else { [i + 1, i] };
+            res.status = side
+                .iter()
+                .find_map(|&ii| self.lines[line_index(ii, 0)].hertz_limit.map(|(_, st)| st))
+                .unwrap_or(Status::HertzPressure);
+            return res;
+        }
         // Every line at the query torque on its own axis, then cubic in u (Catmull-Rom over
         // four ratio nodes; linear in the first and last cell and wherever an outer line is
         // below its boundary) and linear in ln ω.
@@ -620,10 +693,12 @@ impl CavityMap {
         let x = x_raw.clamp(0.0, last);
         let k = (x.floor() as usize).min(N_TORQUE - 2);
         let base = l * N_TORQUE + k;
-        for n in [base, base + 1] {
-            if self.nodes[n].status != Status::Ok {
-                return LineValue::NotOk(self.nodes[n].status);
-            }
+        // The status of the nearer node (a film or slip limit between two nodes is placed
+        // half-way); the numbers interpolate through both (an unusable node holds its
+        // neighbours' values).
+        let nd = &self.nodes[if x - (k as f64) < 0.5 { base } else { base + 1 }];
+        if !usable(nd.status, nd.cr, nd.efficiency, nd.ratio) {
+            return LineValue::NotOk(nd.status);
         }
         let (h00, h10, h01, h11) = hermite_basis(x - k as f64);
         let (a, b) = (&self.herm[base], &self.herm[base + 1]);
@@ -660,13 +735,35 @@ fn node_torques(lo: f64, hi: f64) -> Vec<f64> {
         .collect()
 }
 
+/// A status past one of the model's validity limits (docs/validity.md) that can lie above the
+/// light-load boundary: the Hertz limits grow with the cam load, a ratio above the kinematic
+/// one comes with heavy loads in overdrive, a film too thin with low speeds. Such nodes keep
+/// their status (the map answers it, as the exact model does) but do not move the boundary.
+fn heavy_side(s: Status) -> bool {
+    matches!(
+        s,
+        Status::HertzGeometry | Status::HertzPressure | Status::FilmThickness | Status::ReverseSlip
+    )
+}
+
 /// Narrow a line's boundary bracket from the statuses `st` at probe torques `ts`
-/// (increasing). The boundary is the lightest probe above which every probe is `ok`.
+/// (increasing). The boundary is the lightest probe above which every probe is `ok` (or
+/// past a heavy-load validity limit, [`heavy_side`]); a line with no `ok` probe at all is
+/// `never`.
 fn narrow(b: &mut Bracket, ts: &[f64], st: &[Status], first: bool) {
     let n = ts.len();
     let mut first_ok = n;
-    while first_ok > 0 && st[first_ok - 1] == Status::Ok {
+    while first_ok > 0 && (st[first_ok - 1] == Status::Ok || heavy_side(st[first_ok - 1])) {
         first_ok -= 1;
+    }
+    // The boundary node itself is `ok`: a limit probe just above the light-load side (a film
+    // too thin on an output disk that barely turns at massive slip) stays below it.
+    while first_ok < n && st[first_ok] != Status::Ok {
+        first_ok += 1;
+    }
+    if first && first_ok == n {
+        b.never = Some(st[n - 1]);
+        return;
     }
     if first {
         if first_ok == n {
@@ -773,15 +870,17 @@ fn centred_slopes(y: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The Hermite data of one line. Nodes that are not ok (rare: above the boundary) take the
-/// values of their neighbours for the slopes; [`CavityMap::eval`] reports their status.
+/// The Hermite data of one line. Nodes that are not usable (rare: above the boundary; past
+/// a Hertz limit the solved numbers are used) take the values of their neighbours for the
+/// slopes; [`CavityMap::eval`] reports their status.
 fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
     let n = row.len();
-    let ok: Vec<usize> = (0..n).filter(|&k| row[k].status == Status::Ok).collect();
+    let good = |r: &CavityResult| usable(r.status, r.cr, r.efficiency, r.ratio);
+    let ok: Vec<usize> = (0..n).filter(|&k| good(&row[k])).collect();
     let value = |f: &dyn Fn(&CavityResult) -> f64| -> Vec<f64> {
         (0..n)
             .map(|k| {
-                if row[k].status == Status::Ok {
+                if good(&row[k]) {
                     return f(&row[k]);
                 }
                 // Linear between the nearest ok neighbours (or the nearest one).
@@ -812,79 +911,129 @@ fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
         .collect()
 }
 
-/// Columns of a map table (one row per node), after any key columns.
-pub const MAP_NODE_COLUMNS: &[ColumnSpec] = &[
-    ColumnSpec::new(
-        "ratio_node",
-        Kind::U32,
-        "-",
-        "index on the ratio axis (0: +theta_lim)",
-    ),
-    ColumnSpec::new("speed_node", Kind::U32, "-", "index on the input-speed axis"),
-    ColumnSpec::new(
-        "torque_node",
-        Kind::U32,
-        "-",
-        "index on the line's torque axis (0: the boundary)",
-    ),
-    ColumnSpec::new("theta", Kind::F64, "rad", "roller tilt"),
-    ColumnSpec::new("theta_deg", Kind::F64, "deg", "roller tilt"),
-    ColumnSpec::new("ratio_ideal", Kind::F64, "-", "ideal ratio Y_E/Y_S (Eq. 1)"),
-    ColumnSpec::new("input_speed", Kind::F64, "rad/s", "input disk speed"),
-    ColumnSpec::new("input_torque", Kind::F64, "N*m", "torque into ONE cavity"),
-    ColumnSpec::new(
-        "boundary_torque",
-        Kind::F64,
-        "N*m",
-        "lightest load the line carries (its first node)",
-    ),
-    ColumnSpec::new(
-        "below_status",
-        Kind::Str,
-        "",
-        "status below the boundary: gross_slip, no_load (ok: ok down to the floor)",
-    ),
-    ColumnSpec::new("status", Kind::Str, "", "solve status of the node"),
-    ColumnSpec::new("cr", Kind::F64, "-", "global slip coefficient"),
-    ColumnSpec::new("efficiency", Kind::F64, "-", "T_out omega_out / (T_in omega_in)"),
-    ColumnSpec::new("ratio", Kind::F64, "-", "omega_out / omega_in (with slip)"),
-    ColumnSpec::new(
-        "output_torque",
-        Kind::F64,
-        "N*m",
-        "torque of the output disk of ONE cavity",
-    ),
-];
+/// Rows of a map table: one node each ([`map_node_columns`]).
+pub struct MapNodes;
 
-/// Push the node rows of a map, each after the key columns `key` pushes.
-pub fn push_map_rows(w: &mut TableWriter, map: &CavityMap, key: &dyn Fn(&mut Row<'_>)) {
-    for (l, line) in map.lines().iter().enumerate() {
-        for (k, n) in map.line_nodes(l).iter().enumerate() {
-            let mut row = w.row();
-            key(&mut row);
-            row.u32((l / N_SPEED) as u32)
-                .u32((l % N_SPEED) as u32)
-                .u32(k as u32)
-                .f64(line.theta)
-                .f64(line.theta.to_degrees())
-                .f64(line.ratio_ideal)
-                .f64(line.input_speed)
-                .f64(n.input_torque)
-                .f64(line.boundary_torque)
-                .str(line.never.unwrap_or(line.below).as_str())
-                .str(n.status.as_str())
-                .f64(n.cr)
-                .f64(n.efficiency)
-                .f64(n.ratio)
-                .f64(n.output_torque);
-        }
+/// What one node row is read from: the node, its line and its indices.
+pub struct NodeRow<'a> {
+    pub ratio_node: u32,
+    pub speed_node: u32,
+    pub load_node: u32,
+    pub line: &'a Line,
+    pub node: &'a Node,
+}
+
+impl Rows for MapNodes {
+    type Row<'r> = NodeRow<'r>;
+}
+
+/// An f64 column of a map table (most are).
+fn num(
+    name: &'static str,
+    unit: &'static str,
+    what: &'static str,
+    get: fn(&NodeRow) -> f64,
+) -> Column<MapNodes> {
+    Column::f64(name, unit, what, get)
+}
+
+/// The columns of one map node, each with the accessor that reads it (nested after key
+/// columns in the sweep's `vehicle_maps`).
+pub fn map_node_columns() -> Vec<Column<MapNodes>> {
+    vec![
+        Column::u32(
+            "ratio_node",
+            "-",
+            "index on the ratio axis (0: +theta_lim)",
+            |r: &NodeRow| r.ratio_node,
+        ),
+        Column::u32(
+            "speed_node",
+            "-",
+            "index on the input-speed axis",
+            |r: &NodeRow| r.speed_node,
+        ),
+        Column::u32(
+            "load_node",
+            "-",
+            "index on the line's input-torque (load) axis (0: the boundary)",
+            |r: &NodeRow| r.load_node,
+        ),
+        num("theta", "rad", "roller tilt", |r| r.line.theta),
+        num("theta_deg", "deg", "roller tilt", |r| r.line.theta.to_degrees()),
+        num("ratio_ideal", "-", "ideal ratio Y_E/Y_S (Eq. 1)", |r| {
+            r.line.ratio_ideal
+        }),
+        num("input_speed", "rad/s", "input disk speed", |r| r.line.input_speed),
+        num("input_torque", "N·m", "torque into ONE cavity", |r| {
+            r.node.input_torque
+        }),
+        num(
+            "boundary_torque",
+            "N·m",
+            "lightest load the line carries (its first node)",
+            |r| r.line.boundary_torque,
+        ),
+        Column::opt_f64(
+            "hertz_limit_torque",
+            "N·m",
+            "lightest torque into one cavity past a Hertz hard limit at this tilt (null: none)",
+            |r: &NodeRow| r.line.hertz_limit.map(|(t, _)| t),
+        ),
+        Column::str(
+            "below_status",
+            "",
+            "status below the boundary: gross_slip, no_load (ok: ok down to the floor)",
+            |r: &NodeRow| r.line.never.unwrap_or(r.line.below).as_str().into(),
+        ),
+        Column::str("status", "", "solve status of the node", |r: &NodeRow| {
+            r.node.status.as_str().into()
+        }),
+        num("cr", "-", "global slip coefficient", |r| r.node.cr),
+        num("efficiency", "-", "T_out omega_out / (T_in omega_in)", |r| {
+            r.node.efficiency
+        }),
+        num("ratio", "-", "omega_out / omega_in (with slip)", |r| r.node.ratio),
+        num(
+            "output_torque",
+            "N·m",
+            "torque of the output disk of ONE cavity",
+            |r| r.node.output_torque,
+        ),
+    ]
+}
+
+/// The map table of `tcvt accel` (`cavity_map.parquet`; built once per process).
+pub fn cavity_map_columns() -> &'static Table<MapNodes> {
+    static TABLE: OnceLock<Table<MapNodes>> = OnceLock::new();
+    TABLE.get_or_init(|| Table::new(map_node_columns()))
+}
+
+impl CavityMap {
+    /// Every node of the map as a row, line by line (ratio node, then speed node), each line
+    /// from its boundary up.
+    pub fn node_rows(&self) -> impl Iterator<Item = NodeRow<'_>> + '_ {
+        self.lines().iter().enumerate().flat_map(move |(l, line)| {
+            self.line_nodes(l)
+                .iter()
+                .enumerate()
+                .map(move |(k, node)| NodeRow {
+                    ratio_node: (l / N_SPEED) as u32,
+                    speed_node: (l % N_SPEED) as u32,
+                    load_node: k as u32,
+                    line,
+                    node,
+                })
+        })
     }
 }
 
 /// Write a map as its own Parquet file (zstd, units metadata, atomic rename).
 pub fn write_map(path: &Path, map: &CavityMap, meta: &[(String, String)]) -> Result<u64, OutputError> {
-    let mut w = TableWriter::create(path, MAP_NODE_COLUMNS, meta)?;
-    push_map_rows(&mut w, map, &|_| {});
+    let mut w = TableWriter::create(path, cavity_map_columns(), meta)?;
+    for r in map.node_rows() {
+        w.push(&r);
+    }
     w.finish()
 }
 
@@ -971,18 +1120,43 @@ mod tests {
                 };
                 let mut last = 0.0;
                 let mut seen_ok = false;
+                let mut past_hertz = false;
                 for k in 0..400 {
                     let t = 0.05 * (m.torque_max() / 0.05).powf(k as f64 / 399.0);
                     let r = m.eval(&op(t));
-                    if r.status != Status::Ok {
+                    // Past a Hertz limit (heavy loads at the tilt limits): the limit's
+                    // status, from the line's limit torque on, up to T_max.
+                    let hertz = m.lines()[0].hertz_limit.filter(|_| theta == lim);
+                    if r.status != Status::Ok && seen_ok {
+                        let (t_h, st) = hertz.unwrap_or_else(|| {
+                            panic!("θ {theta} ω {w}: {} at {t} N·m above the boundary", r.status)
+                        });
+                        assert_eq!(r.status, st, "θ {theta} ω {w} at {t} N·m");
                         assert!(
-                            !seen_ok,
-                            "θ {theta} ω {w}: {} at {t} N·m above the boundary",
-                            r.status
+                            t >= t_h * (1.0 - 1e-9),
+                            "θ {theta} ω {w}: {st} at {t} < {t_h} N·m"
                         );
-                        assert!(matches!(r.status, Status::GrossSlip | Status::NoLoad));
+                        past_hertz = true;
                         continue;
                     }
+                    // Below the boundary: gross slip or no load; at the boundary the slip is
+                    // massive and the output disk barely turns, so its film may be below the
+                    // model's minimum (film_thickness, docs/validity.md).
+                    if r.status != Status::Ok {
+                        assert!(
+                            matches!(
+                                r.status,
+                                Status::GrossSlip | Status::NoLoad | Status::FilmThickness
+                            ),
+                            "θ {theta} ω {w}: {} at {t} N·m below the boundary",
+                            r.status
+                        );
+                        continue;
+                    }
+                    assert!(
+                        !past_hertz,
+                        "θ {theta} ω {w}: ok again at {t} N·m past the Hertz limit"
+                    );
                     seen_ok = true;
                     let q = r.output_torque * r.ratio;
                     assert!(q >= last, "θ {theta} ω {w}: T_out·ratio falls at {t} N·m");
