@@ -1,5 +1,5 @@
 //! The cavity map's interpolation error against the solver, at points between its nodes
-//! (docs/launch.md quotes it): `cargo run --release --example map_error -- [points] [preload_N]`.
+//! (docs/model.md quotes it): `cargo run --release --example map_error -- [points] [preload_N]`.
 //! Table 3 and the default vehicle (case a's map); points uniform in the ideal-ratio and
 //! log-speed axes and log-uniform in torque from the boundary to T_max.
 

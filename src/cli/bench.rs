@@ -8,6 +8,11 @@
 //! adapter's rate of such operations is *measured* with the `roofline` kernel (independent
 //! exp2/log2 chains); the GPU traction kernel's nodes/s × that count over the measured rate
 //! is its fraction of the transcendental-bound roofline.
+//!
+//! Launches: µs per vehicle step on one thread for the paper's case c (motor on the
+//! driveshaft, 501 steps of 0.05 s) on the cavity map, and for its first 2 s (41 steps) on the
+//! exact model (a cavity solve per step iteration), and the map's own cost per design (its
+//! batch solves, one thread) — the same figures as `cargo bench --bench vehicle`.
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -19,6 +24,8 @@ use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline, ROOFLINE_TRANSCENDENTALS_PER_ITEM};
 use tcvt::physics::traction::{traction, traction_capacity, traction_reference, ContactState};
 use tcvt::physics::{OperatingPoint, SolverConfig, Status};
+use tcvt::vehicle::launch::{launch_cost, CavityModel, LaunchCase, LaunchCost};
+use tcvt::vehicle::{Placement, Profile};
 
 /// exp/log-class operations per traction node (see the module doc).
 pub const TRANSCENDENTALS_PER_NODE: f64 = 8.0;
@@ -51,6 +58,32 @@ fn bench_jobs(n: usize) -> Vec<Job> {
             }
         })
         .collect()
+}
+
+/// One-thread launch costs: the paper's case c on the map (501 steps) and its first 2 s on the
+/// exact model (41 steps; the exact model is slow).
+fn launch_figures() -> Result<(LaunchCost, LaunchCost)> {
+    let case = |cavity: CavityModel| LaunchCase {
+        cavity,
+        ..LaunchCase::paper(Placement::P3Driveshaft)
+    };
+    let short = LaunchCase {
+        profile: Profile::Table {
+            times: vec![0.0, 2.0],
+            speeds: vec![0.0, 27.8 * 2.0 / 25.0],
+        },
+        ..case(CavityModel::Exact)
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .context("a one-thread pool")?;
+    let solver = Solver::cpu();
+    pool.install(|| {
+        let map = launch_cost(&solver, &case(CavityModel::Map)).context("the map launch")?;
+        let exact = launch_cost(&solver, &short).context("the exact launch")?;
+        Ok((map, exact))
+    })
 }
 
 fn rate(count: usize, seconds: f64) -> f64 {
@@ -224,6 +257,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }
     }
 
+    let (lmap, lexact) = launch_figures()?;
+
     let cpu1_i = Some(cpu1_integrals);
     let cpua_i = Some(cpu_all_integrals);
     let cpu1_s = Some(cpu1_solves);
@@ -250,6 +285,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
             "roofline_transcendentals_per_node": TRANSCENDENTALS_PER_NODE,
             "roofline_measured_transcendentals_per_s": roofline_rate,
             "roofline_fraction": roofline_fraction,
+            "launch_case": "paper case c (p3_driveshaft), dt 0.05 s, CPU 1 thread",
+            "launch_map_steps": lmap.steps,
+            "launch_map_us_per_step": lmap.us_per_step,
+            "launch_exact_steps": lexact.steps,
+            "launch_exact_us_per_step": lexact.us_per_step,
+            "launch_exact_solves_per_step": lexact.cavity_solves as f64 / lexact.steps.max(1) as f64,
+            "map_build_s_per_design": lmap.map_seconds,
+            "map_solves_per_design": lmap.map_solves,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
@@ -299,6 +342,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
         TRANSCENDENTALS_PER_NODE,
         fmt(roofline_rate),
         fmt(roofline_fraction)
+    );
+    println!(
+        "launch (paper case c, dt 0.05 s, cpu 1 thread): map {:.1} µs/step ({} steps), exact {:.0} µs/step \
+         ({} steps, {:.1} solves/step); map per design {:.2} s ({} solves)",
+        lmap.us_per_step,
+        lmap.steps,
+        lexact.us_per_step,
+        lexact.steps,
+        lexact.cavity_solves as f64 / lexact.steps.max(1) as f64,
+        lmap.map_seconds,
+        lmap.map_solves
     );
     Ok(())
 }

@@ -1,32 +1,29 @@
 //! The cavity map: a design's cavity, solved once over a grid of operating points, as the
 //! vehicle's cavity model (`--cavity map`). A launch step interpolates the ratio, the
 //! efficiency and the slip cr from it and inverts it for the tilt θ and the input torque with
-//! no solver call (docs/launch.md has the grid, its error against the exact model and the
-//! cost).
+//! no solver call. docs/model.md ("Cavity map") has the grid, its interpolation error, its
+//! error against the exact model and its cost.
 //!
 //! # Grid
-//! - **Ratio axis** `u = ln ρ_ideal`, uniform over the design's ratio range (ρ_min at +θ_lim
-//!   to ρ_max at −θ_lim; θ of every node by the geometry, Eq. 1). The ratio control asks for an
-//!   ideal ratio, so the cell is found in O(1) and θ follows from a Newton step on the
-//!   geometry (to round-off, like the exact model's bisection).
-//! - **Speed axis** `ln ω_in`, uniform between the slowest and fastest input-disk speeds the
-//!   vehicles can ask for (engine idle to maximum speed, through the input reduction).
-//! - **Torque axis** per (θ, ω) line, graded from that line's **boundary** `T_lo` (the lightest
-//!   load the cavity still carries: below it the solver finds `gross_slip`, or `no_load`
-//!   with a preload) to `T_max` (the most the powertrain can put into one cavity):
-//!   `T_k = T_lo (T_max/T_lo)^{(k/(n−1))²}`, so the nodes crowd into the light-load /
-//!   mass-slip region where cr changes fastest. The boundary is located per line by a
-//!   bracketing search of [`BOUNDARY_ROUNDS`] batch solves (all lines of all designs in each).
+//! - **Ratio axis** `u = ln ρ_ideal` over the design's ratio range ([`N_RATIO`] nodes,
+//!   stretched toward the tilt limits; θ of every node by the geometry, Eq. 1). The ratio
+//!   control asks for an ideal ratio, so the cell is found in O(1) and θ follows from a
+//!   Newton step on the geometry (to round-off, like the exact model's bisection).
+//! - **Speed axis** `ln ω_in` ([`N_SPEED`] nodes), engine idle to maximum speed through the
+//!   input reduction.
+//! - **Torque axis** per (θ, ω) line, [`N_TORQUE`] nodes uniform in ln T from that line's
+//!   **boundary** `T_lo` (the lightest load the cavity still carries: below it the solver
+//!   finds `gross_slip`, or `no_load` with a preload) to `T_max`. The boundary is located by
+//!   a bracketing search of [`BOUNDARY_ROUNDS`] batch solves (all lines of all designs in
+//!   each); the Hertz validity limit per tilt from the cam load alone ([`Line::hertz_limit`]).
 //!
 //! # Interpolation
-//! In the boundary-fitted coordinate `z = (ln(T/T_lo)/ln(T_max/T_lo))^{1/2}` (0 at the
-//! boundary, 1 at T_max, uniform at the nodes): monotone cubic Hermite (PCHIP,
-//! Fritsch-Carlson) along z, bilinear in (u, ln ω), with `T_lo` itself interpolated bilinearly
-//! in `ln T_lo`. Two fields are interpolated: cr and `q = T_in η` (the output power over the
-//! input speed, T_out · ratio). q grows with the input torque at every node, and PCHIP and the
-//! convex bilinear blend keep it growing between nodes, so the torque inversion of a step
-//! (find T_in for a wanted T_out) has one root. From them: ratio = (1 − cr) ρ_ideal,
-//! T_out = q / ratio, η = q / T_in, ω_out = ratio ω_in.
+//! Along a line in the node index: ln q (q = T_in η = T_out · ratio) by monotone cubic
+//! Hermite (PCHIP, Fritsch-Carlson), cr as asinh(cr / 1e-3) by cubic Hermite with centred
+//! slopes; Catmull-Rom across the ratio axis, linear in ln ω, the boundary bilinear in
+//! ln T_lo. q grows with the input torque at every node and between them, so the torque
+//! inversion of a step (find T_in for a wanted T_out) has one root. From them:
+//! ratio = (1 − cr) ρ_ideal, T_out = q / ratio, η = q / T_in, ω_out = ratio ω_in.
 //!
 //! # Sign
 //! The torque axis is signed: a map holds one graded branch per sign of the input torque.
