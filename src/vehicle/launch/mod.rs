@@ -293,6 +293,16 @@ impl CaseRun {
         if rec.engine_torque > rec.engine_full_load_torque * (1.0 + 1e-9) + 1e-9 {
             return Some(Mode::FullLoad);
         }
+        // The demand asks the cavity for a torque past its Hertz limits (docs/validity.md):
+        // outside the model, not a state the powertrain can run in. Rerun at the engine's
+        // full load, as for an engine that cannot carry its share (a catch-up after the
+        // motor's cut-off asks for more than either can give).
+        if matches!(
+            rec.cavity_status,
+            crate::physics::Status::HertzPressure | crate::physics::Status::HertzGeometry
+        ) {
+            return Some(Mode::FullLoad);
+        }
         let noise = step::torque_noise(self.plan.t9_req, tol);
         (rec.wheel_torque_deficit > noise).then_some(Mode::Delivered)
     }
