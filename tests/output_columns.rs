@@ -13,10 +13,11 @@ use tcvt::output::{read_batches, ColumnSpec, Kind, Rows, Table, TableWriter};
 use tcvt::physics::{CavityResult, ContactResult, Losses, Status};
 use tcvt::sweep::tables::{
     design_columns, field_column, launch_columns, map_columns, push_design_row, push_launch_row,
-    push_map_row, LaunchCell, Summary,
+    push_map_row, vehicle_maps_columns, LaunchCell, Summary, VehicleMapRow,
 };
 use tcvt::sweep::{default_spec, id_hex, Generated, Placement, PointSpec};
-use tcvt::vehicle::launch::{StepRecord, StepStatus, TimeSeries};
+use tcvt::vehicle::cavity_map::{cavity_map_columns, Line, Node, NodeRow};
+use tcvt::vehicle::launch::{CavityModel, LaunchStatus, StepRecord, StepStatus, TimeSeries};
 use tcvt::vehicle::series::{series_columns, write_series};
 use tcvt::vehicle::LaunchSummary;
 
@@ -38,6 +39,7 @@ fn step(d: &mut Distinct) -> StepRecord {
     StepRecord {
         time: d.next(),
         speed: d.next(),
+        trace_speed: d.next(),
         accel: d.next(),
         road_load: d.next(),
         omega: std::array::from_fn(|_| d.next()),
@@ -154,6 +156,7 @@ fn launch_summary(d: &mut Distinct) -> LaunchSummary {
     LaunchSummary {
         placement: Placement::P4Wheels,
         profile: "paper",
+        cavity_model: CavityModel::Map,
         dt_s: d.next(),
         steps: d.count(),
         duration_s: d.next(),
@@ -181,8 +184,14 @@ fn launch_summary(d: &mut Distinct) -> LaunchSummary {
         unmet_demand_steps: d.count(),
         not_converged_steps: d.count(),
         feasible: false,
+        trace_miss_speed_kmh: d.next(),
+        trace_miss_distance_fraction: d.next(),
+        steps_behind: d.count(),
+        limited_runs: Vec::new(),
+        status: LaunchStatus::TraceMiss,
         max_engine_power_w: d.next(),
         cavity_solves: d.count() as u64,
+        map_solves: d.count() as u64,
     }
 }
 
@@ -266,6 +275,7 @@ fn expected_step(r: &StepRecord) -> BTreeMap<String, Value> {
         }
     }
     want.insert("speed_kmh".into(), json!(r.speed * 3.6));
+    want.insert("speed_deficit".into(), json!(r.speed_deficit()));
     want.insert("theta_deg".into(), json!(r.theta.to_degrees()));
     want.insert(
         "engine_speed_rpm".into(),
@@ -297,6 +307,65 @@ fn launch_columns_hold_their_keys_and_step_fields() {
     want.insert("placement".into(), json!("p4_wheels"));
     want.insert("launch".into(), json!("paper_25s"));
     assert_row("launches", &got, &want);
+}
+
+#[test]
+fn vehicle_maps_columns_hold_their_line_and_node_field() {
+    let mut d = Distinct(0.0);
+    let line = Line {
+        theta: d.next() / 2000.0,
+        ratio_ideal: d.next(),
+        input_speed: d.next(),
+        boundary_torque: d.next(),
+        below: Status::GrossSlip,
+        never: None,
+        hertz_limit: Some((d.next(), Status::HertzPressure)),
+    };
+    let node = Node {
+        input_torque: d.next(),
+        status: Status::Ok,
+        cr: d.next(),
+        efficiency: d.next(),
+        ratio: d.next(),
+        output_torque: d.next(),
+    };
+    let (ratio_node, speed_node, load_node) = (d.count() as u32, d.count() as u32, d.count() as u32);
+    let row = VehicleMapRow {
+        cavity_id: 0xfedc_ba98_7654_3210,
+        torque_max: d.next(),
+        node: NodeRow {
+            ratio_node,
+            speed_node,
+            load_node,
+            line: &line,
+            node: &node,
+        },
+    };
+    let got = write_one(vehicle_maps_columns(), |w| w.push(&row));
+    let want: BTreeMap<String, Value> = [
+        ("cavity_id", json!(id_hex(row.cavity_id))),
+        ("map_torque_max", json!(row.torque_max)),
+        ("ratio_node", json!(ratio_node)),
+        ("speed_node", json!(speed_node)),
+        ("load_node", json!(load_node)),
+        ("theta", json!(line.theta)),
+        ("theta_deg", json!(line.theta.to_degrees())),
+        ("ratio_ideal", json!(line.ratio_ideal)),
+        ("input_speed", json!(line.input_speed)),
+        ("boundary_torque", json!(line.boundary_torque)),
+        ("hertz_limit_torque", json!(line.hertz_limit.unwrap().0)),
+        ("below_status", json!("gross_slip")),
+        ("input_torque", json!(node.input_torque)),
+        ("status", json!("ok")),
+        ("cr", json!(node.cr)),
+        ("efficiency", json!(node.efficiency)),
+        ("ratio", json!(node.ratio)),
+        ("output_torque", json!(node.output_torque)),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    assert_row("vehicle_maps", &got, &want);
 }
 
 #[test]
@@ -431,7 +500,7 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
     // Launch columns `{l}_{summary field}`: the ran launch's value, null for the rejected.
     let summary = object(&ran);
     let (l_ran, l_rejected) = (launches[0], launches[1]);
-    want.insert(format!("{l_ran}_status"), json!("infeasible"));
+    want.insert(format!("{l_ran}_status"), json!("trace_miss"));
     want.insert(format!("{l_rejected}_status"), json!("motor_never_runs"));
     for name in got.keys() {
         if let Some(field) = name.strip_prefix(&format!("{l_ran}_")) {
@@ -457,6 +526,8 @@ fn all_tables() -> Vec<(&'static str, Vec<ColumnSpec<'static>>)> {
         ("launches", launch_columns().iter().collect()),
         ("maps", map_columns().iter().collect()),
         ("designs", design_columns().iter().collect()),
+        ("vehicle_maps", vehicle_maps_columns().iter().collect()),
+        ("cavity_map", cavity_map_columns().iter().collect()),
     ]
 }
 

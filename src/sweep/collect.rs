@@ -1,6 +1,6 @@
 //! `tcvt collect OUT DIR...`: the finished shards of one sweep (each shard's folder, or one
 //! shared folder) into one dataset: `OUT/sweep.json`, the hive-partitioned
-//! `maps/chunk=N/`, `launches/chunk=N/` and `designs/chunk=N/` files, `OUT/designs.parquet`
+//! `maps/chunk=N/`, `launches/chunk=N/`, `vehicle_maps/chunk=N/` and `designs/chunk=N/` files, `OUT/designs.parquet`
 //! and `OUT/_SUCCESS` — the folder a one-machine run writes.
 //!
 //! Refused, naming the folder or shard: a folder without `sweep.json` or without a success
@@ -23,6 +23,7 @@ pub struct CollectSummary {
     pub designs: u64,
     pub map_rows: u64,
     pub launch_rows: u64,
+    pub vehicle_map_rows: u64,
     /// Files hard-linked (same file system) and copied.
     pub linked: u64,
     pub copied: u64,
@@ -118,6 +119,7 @@ pub fn collect(
             sum.designs = s.rows.designs;
             sum.map_rows = s.rows.maps;
             sum.launch_rows = s.rows.launches;
+            sum.vehicle_map_rows = s.rows.vehicle_maps;
             return Ok(sum);
         }
     }
@@ -125,7 +127,7 @@ pub fn collect(
     // Chunk files and manifests, then designs.parquet, then _SUCCESS.
     let mut manifests = Vec::with_capacity(layout.chunks as usize);
     for (&c, dir) in &chunk_dir {
-        let m = ChunkManifest::check(dir, c, &layout, &lf.layout_hash, lf.launches)
+        let m = ChunkManifest::check(dir, c, &layout, &lf.layout_hash, lf.launches, lf.vehicle_maps)
             .map_err(|why| refuse(dir, why.unwrap_or_else(|| format!("chunk {c} has no manifest"))))?;
         for FileEntry { path, rows, .. } in &m.files {
             place(&dir.join(path), &out.join(path), &mut sum)?;
@@ -133,6 +135,8 @@ pub fn collect(
                 sum.designs += rows;
             } else if path.starts_with("maps/") {
                 sum.map_rows += rows;
+            } else if path.starts_with("vehicle_maps/") {
+                sum.vehicle_map_rows += rows;
             } else {
                 sum.launch_rows += rows;
             }

@@ -7,6 +7,8 @@
 //! DIR/sweep.json                              layout: designs, chunk size, input hashes
 //! DIR/maps/chunk=000012/part-0.parquet        map rows of chunk 12
 //! DIR/launches/chunk=000012/part-0.parquet    launch time series of chunk 12 (when asked)
+//! DIR/vehicle_maps/chunk=000012/part-0.parquet the cavity maps chunk 12's launches ran on
+//!                                             (launches on `[vehicle] cavity = "map"`)
 //! DIR/designs/chunk=000012/part-0.parquet     design rows of chunk 12
 //! DIR/_chunks/chunk=000012.json               chunk 12's manifest: its files and row counts,
 //!                                             written last (the completion marker)
@@ -132,6 +134,11 @@ pub fn launches_path(out: &Path, c: u64) -> PathBuf {
     out.join(launches_rel(c))
 }
 
+/// `DIR/vehicle_maps/chunk=NNNNNN/part-0.parquet`.
+pub fn vehicle_maps_path(out: &Path, c: u64) -> PathBuf {
+    out.join(vehicle_maps_rel(c))
+}
+
 /// Paths relative to the sweep folder, as manifests record them (always `/`).
 pub fn maps_rel(c: u64) -> String {
     format!("maps/{}/part-0.parquet", chunk_dir(c))
@@ -141,6 +148,9 @@ pub fn designs_rel(c: u64) -> String {
 }
 pub fn launches_rel(c: u64) -> String {
     format!("launches/{}/part-0.parquet", chunk_dir(c))
+}
+pub fn vehicle_maps_rel(c: u64) -> String {
+    format!("vehicle_maps/{}/part-0.parquet", chunk_dir(c))
 }
 
 /// `DIR/_chunks/chunk=NNNNNN.json`: the chunk's manifest.
@@ -158,6 +168,11 @@ pub fn tmp_of(p: &Path) -> PathBuf {
     let mut s = p.as_os_str().to_owned();
     s.push(".tmp");
     PathBuf::from(s)
+}
+
+/// Whether the chunks of `spec` have a vehicle_maps file: launches on the cavity map.
+pub fn with_vehicle_maps(spec: &SweepSpec) -> bool {
+    !spec.launches.is_empty() && spec.launch_cavity == crate::vehicle::launch::CavityModel::Map
 }
 
 /// FNV-1a, 64 bit, as 16 hex digits: a change detector, not a cryptographic hash.
@@ -181,7 +196,8 @@ pub struct Inputs {
     pub base_design: String,
     /// Hash of the vehicle the launches use.
     pub vehicle: String,
-    /// Hash of the launch profiles (and drive-cycle tables) the sweep runs.
+    /// Hash of the launch profiles (and drive-cycle tables) the sweep runs, with the
+    /// launches' cavity model (`[vehicle] cavity`: map or exact).
     pub profiles: String,
     /// `cpu` or `gpu`.
     pub backend: String,
@@ -195,11 +211,16 @@ impl Inputs {
     /// with the launches' `vehicle`.
     pub fn new(spec: &SweepSpec, vehicle: &Vehicle, backend: &str) -> Inputs {
         let json = |v: serde_json::Result<String>| hash_text(&v.expect("plain data serialises"));
-        let profiles: Vec<String> = spec
+        let mut profiles: Vec<String> = spec
             .launches
             .iter()
             .map(|l| format!("{l}: {:?}", launch_profile(l)))
             .collect();
+        if !profiles.is_empty() {
+            // The cavity model defines the launches' results (its default may change while the
+            // sweep file's text does not).
+            profiles.push(format!("cavity: {}", spec.launch_cavity));
+        }
         Inputs {
             sweep_text: hash_text(&spec.text),
             base_design: json(serde_json::to_string(&spec.base)),
@@ -227,7 +248,7 @@ impl Inputs {
         );
         hashed("the vehicle (its file's contents)", &self.vehicle, &was.vehicle);
         hashed(
-            "the launch profiles (profile or cycle files)",
+            "the launch profiles (profile or cycle files) or the launches' cavity model",
             &self.profiles,
             &was.profiles,
         );
@@ -257,6 +278,9 @@ pub struct LayoutFile {
     pub points_per_design: u64,
     /// Whether the sweep runs launches (chunks then have a launches file).
     pub launches: bool,
+    /// Whether the launches run on cavity maps (chunks then have a vehicle_maps file).
+    #[serde(default)]
+    pub vehicle_maps: bool,
     pub inputs: Inputs,
     /// Hash of `inputs`, `designs` and `chunk_designs`: equal iff two folders (shards)
     /// hold parts of the same results.
@@ -280,6 +304,7 @@ impl LayoutFile {
             chunks: layout.chunks,
             points_per_design: spec.grid.points() as u64,
             launches: !spec.launches.is_empty(),
+            vehicle_maps: with_vehicle_maps(spec),
             inputs,
             layout_hash,
         }

@@ -7,7 +7,8 @@
 //! many rows in its Parquet footer — never because a file exists.
 
 use super::layout::{
-    chunk_manifest_path, designs_rel, launches_rel, maps_rel, write_atomic, Layout, Shard, DESIGNS_FILE,
+    chunk_manifest_path, designs_rel, launches_rel, maps_rel, vehicle_maps_rel, write_atomic, Layout, Shard,
+    DESIGNS_FILE,
 };
 use super::runner::SweepError;
 use serde::{Deserialize, Serialize};
@@ -68,15 +69,19 @@ pub struct ChunkManifest {
     pub first_design: u64,
     pub designs: u64,
     pub layout_hash: String,
-    /// designs, maps and (when the sweep has launches) launches files.
+    /// designs, maps and (when the sweep has launches) launches files, then (launches on
+    /// cavity maps) the vehicle_maps file.
     pub files: Vec<FileEntry>,
 }
 
 /// The files a chunk must have, relative to the folder.
-pub fn chunk_files(c: u64, with_launches: bool) -> Vec<String> {
+pub fn chunk_files(c: u64, with_launches: bool, with_vehicle_maps: bool) -> Vec<String> {
     let mut v = vec![designs_rel(c), maps_rel(c)];
     if with_launches {
         v.push(launches_rel(c));
+    }
+    if with_vehicle_maps {
+        v.push(vehicle_maps_rel(c));
     }
     v
 }
@@ -89,9 +94,10 @@ impl ChunkManifest {
         layout: &Layout,
         layout_hash: &str,
         with_launches: bool,
+        with_vehicle_maps: bool,
     ) -> Result<ChunkManifest, SweepError> {
         let range = layout.range(c);
-        let files = chunk_files(c, with_launches)
+        let files = chunk_files(c, with_launches, with_vehicle_maps)
             .iter()
             .map(|rel| FileEntry::of(out, rel))
             .collect::<Result<Vec<_>, _>>()
@@ -125,6 +131,7 @@ impl ChunkManifest {
         layout: &Layout,
         layout_hash: &str,
         with_launches: bool,
+        with_vehicle_maps: bool,
     ) -> Result<ChunkManifest, Option<String>> {
         let path = chunk_manifest_path(out, c);
         let text = match std::fs::read_to_string(&path) {
@@ -149,7 +156,8 @@ impl ChunkManifest {
                 range.start,
                 range.end
             ))
-        } else if m.files.iter().map(|f| f.path.clone()).collect::<Vec<_>>() != chunk_files(c, with_launches)
+        } else if m.files.iter().map(|f| f.path.clone()).collect::<Vec<_>>()
+            != chunk_files(c, with_launches, with_vehicle_maps)
         {
             Some("its file list is not this sweep's".into())
         } else if m.files[0].rows != m.designs {
@@ -190,6 +198,9 @@ pub struct Rows {
     pub designs: u64,
     pub maps: u64,
     pub launches: u64,
+    /// Rows of `vehicle_maps` (launches on cavity maps).
+    #[serde(default)]
+    pub vehicle_maps: u64,
 }
 
 /// A finished run or shard: written after its last chunk (and designs.parquet).
@@ -228,6 +239,8 @@ impl Success {
                     &mut rows.designs
                 } else if f.path.starts_with("maps/") {
                     &mut rows.maps
+                } else if f.path.starts_with("vehicle_maps/") {
+                    &mut rows.vehicle_maps
                 } else {
                     &mut rows.launches
                 };

@@ -15,27 +15,33 @@
 //! finished run or shard is a no-op.
 
 use super::generate::{Generated, PointSpec};
-use super::layout::{chunk_manifest_path, tmp_of, Inputs, LayoutFile, DESIGNS_FILE, LAYOUT_FILE};
+use super::layout::{
+    chunk_manifest_path, tmp_of, with_vehicle_maps, Inputs, LayoutFile, DESIGNS_FILE, LAYOUT_FILE,
+};
 use super::lock::{pid_alive, FolderLock};
 use super::manifest::{success_files, success_name, ChunkManifest, Success};
 use super::spec::{launch_profile, SpecError, SweepSpec, LAUNCHES};
 use super::tables::{
     design_columns, launch_columns, map_columns, push_design_row, push_launch_row, push_map_row, summarise,
-    LaunchCell,
+    vehicle_maps_columns, LaunchCell, VehicleMapRow,
 };
 use crate::batch::{BackendKind, BatchError, Job, Solver};
 use crate::design::Design;
 use crate::output::{read_batches, OutputError, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
+use crate::vehicle::cavity_map::CavityMap;
 use crate::vehicle::launch::{run_launches, LaunchCase, LaunchOutcome};
 use crate::vehicle::motor::{rad_s_to_rpm, Motor};
 use crate::vehicle::{Vehicle, VehicleError};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-pub use super::layout::{default_chunk, designs_chunk_path, launches_path, maps_path, Layout, Shard};
+pub use super::layout::{
+    default_chunk, designs_chunk_path, launches_path, maps_path, vehicle_maps_path, Layout, Shard,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
@@ -84,7 +90,8 @@ pub const CPU_SLICE_JOBS_PER_THREAD: usize = 128;
 
 /// The launch `launch` (a name of [`LAUNCHES`]) of design `g`: the sweep's vehicle
 /// (`spec.vehicle`) with the design's motor power, maximum speed and λ, its cavity
-/// design, placement, the named profile and the sweep's time step. None for an unknown name.
+/// design, placement, the named profile, the sweep's time step and cavity model. None for an
+/// unknown name.
 pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &str) -> Option<LaunchCase> {
     let pt = &g.powertrain;
     let mut vehicle = vehicle.clone();
@@ -99,6 +106,7 @@ pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &
         placement: pt.placement,
         profile: launch_profile(launch)?,
         dt: spec.launch_dt,
+        cavity: spec.launch_cavity,
     })
 }
 
@@ -182,9 +190,10 @@ pub fn file_metadata(
                 "none requested".into()
             } else {
                 format!(
-                    "{:?}, dt {} s, {} with each design's motor",
+                    "{:?}, dt {} s, cavity model {}, {} with each design's motor",
                     spec.launches,
                     spec.launch_dt,
+                    spec.launch_cavity,
                     if spec.inputs.iter().any(|f| f.key == "vehicle.file") {
                         "the vehicle of [vehicle] file (sweep_text)"
                     } else {
@@ -288,6 +297,7 @@ fn remove_stale_tmps(out: &Path, layout: &Layout, shard: Shard) -> Result<(), Sw
         for p in [
             maps_path(out, c),
             launches_path(out, c),
+            vehicle_maps_path(out, c),
             designs_chunk_path(out, c),
             chunk_manifest_path(out, c),
         ] {
@@ -325,6 +335,7 @@ struct Ctx<'a> {
     layout: Layout,
     layout_hash: String,
     with_launches: bool,
+    with_vehicle_maps: bool,
     maps_meta: Vec<(String, String)>,
     launches_meta: Vec<(String, String)>,
     designs_meta: Vec<(String, String)>,
@@ -389,9 +400,11 @@ pub fn run(
     }
     remove_stale_tmps(out, &layout, shard)?;
     let with_launches = !spec.launches.is_empty();
+    let with_vehicle_maps = with_vehicle_maps(spec);
     // The chunks this shard owns, lazily (nothing proportional to the designs is held).
     let owned = move || (0..layout.chunks).filter(move |c| shard.owns(*c));
-    let complete = |c: u64| ChunkManifest::check(out, c, &layout, &lf.layout_hash, with_launches);
+    let complete =
+        |c: u64| ChunkManifest::check(out, c, &layout, &lf.layout_hash, with_launches, with_vehicle_maps);
     if !opts.resume {
         if let Some(c) = owned().find(|c| complete(*c).is_ok()) {
             return Err(SweepError::Layout {
@@ -410,6 +423,7 @@ pub fn run(
         layout,
         layout_hash: lf.layout_hash.clone(),
         with_launches,
+        with_vehicle_maps,
         maps_meta: file_metadata(spec, solver, "maps", &layout),
         launches_meta: file_metadata(spec, solver, "launches", &layout),
         designs_meta: file_metadata(spec, solver, "designs", &layout),
@@ -625,6 +639,7 @@ fn write_chunk(
     let spec = ctx.spec;
     let cleanup = Cleanup(vec![
         launches_path(out, c),
+        vehicle_maps_path(out, c),
         maps_path(out, c),
         designs_chunk_path(out, c),
         chunk_manifest_path(out, c),
@@ -648,6 +663,9 @@ fn write_chunk(
         }
         sum.launch_rows += w.rows();
         w.finish()?;
+    }
+    if ctx.with_vehicle_maps {
+        write_vehicle_maps(ctx, &vehicle_maps_path(out, c), &plan.gens, launches)?;
     }
     let mut maps = TableWriter::create(&maps_path(out, c), map_columns(), &ctx.maps_meta)?;
     let mut designs = TableWriter::create(&designs_chunk_path(out, c), design_columns(), &ctx.designs_meta)?;
@@ -673,9 +691,57 @@ fn write_chunk(
     sum.map_rows += maps.rows();
     maps.finish()?;
     designs.finish()?;
-    let m = ChunkManifest::write(out, c, &ctx.layout, &ctx.layout_hash, ctx.with_launches)?;
+    let m = ChunkManifest::write(
+        out,
+        c,
+        &ctx.layout,
+        &ctx.layout_hash,
+        ctx.with_launches,
+        ctx.with_vehicle_maps,
+    )?;
     cleanup.disarm();
     Ok(m)
+}
+
+/// The chunk's vehicle maps, each once (maps are shared by the launches on the same cavity and
+/// powertrain range), keyed by the cavity and the map's torque range.
+fn write_vehicle_maps(
+    ctx: &Ctx,
+    path: &Path,
+    gens: &[Generated],
+    launches: &ChunkLaunches,
+) -> Result<(), SweepError> {
+    let meta: Vec<(String, String)> = ctx
+        .launches_meta
+        .iter()
+        .map(|(k, v)| match k.as_str() {
+            "table" => (k.clone(), "vehicle_maps".to_string()),
+            _ => (k.clone(), v.clone()),
+        })
+        .collect();
+    let nl = ctx.spec.launches.len();
+    let mut w = TableWriter::create(path, vehicle_maps_columns(), &meta)?;
+    let mut seen: Vec<&Arc<CavityMap>> = Vec::new();
+    for (gi, g) in gens.iter().enumerate() {
+        for cell in &launches.cells[gi * nl..(gi + 1) * nl] {
+            let Some(map) = cell.ok().and_then(|j| launches.outcomes[j].map.as_ref()) else {
+                continue;
+            };
+            if seen.iter().any(|m| Arc::ptr_eq(m, map)) {
+                continue;
+            }
+            seen.push(map);
+            for node in map.node_rows() {
+                w.push(&VehicleMapRow {
+                    cavity_id: g.cavity_id,
+                    torque_max: map.torque_max(),
+                    node,
+                });
+            }
+        }
+    }
+    w.finish()?;
+    Ok(())
 }
 
 /// One chunk through the four phases; `on_slice(fraction of the chunk, solves so far)`.

@@ -14,6 +14,7 @@
 //! placement = "p3_driveshaft"       # none | p1_engine | p2_cvt_input | p3_driveshaft | p4_wheels
 //! motor = { power = 14400.0, max_speed_rpm = 900.0, lambda = 4.0 }  # the vehicle file's names
 //! body.mass = 1200.0                # any scalar field of the vehicle file overrides it
+//! cavity = "map"                    # the launches' cavity model: map (default) | exact
 //! [axes]                            # product of the discrete axes (last varies fastest)
 //! "geometry.cavity_radius" = { linear = [0.035, 0.045], count = 5 }
 //! "geometry.half_cone_angle_deg" = [55.0, 60.0, 65.0]
@@ -142,11 +143,11 @@ pub const LAUNCHES: &[&str] = &["paper_25s", "full_load_100kmh"];
 
 /// The speed profile of a launch name of [`LAUNCHES`].
 pub fn launch_profile(name: &str) -> Option<crate::vehicle::Profile> {
-    match name {
-        "paper_25s" => Some(crate::vehicle::Profile::paper()),
-        "full_load_100kmh" => Some(crate::vehicle::Profile::full_load()),
-        _ => None,
-    }
+    LAUNCHES
+        .contains(&name)
+        .then(|| name.parse::<crate::vehicle::launch::LaunchName>().ok())
+        .flatten()
+        .map(|l| l.profile())
 }
 
 /// Default launch time step [s] (`[vehicle] dt`).
@@ -426,6 +427,8 @@ pub struct SweepSpec {
     pub launches: Vec<String>,
     /// Launch time step [s].
     pub launch_dt: f64,
+    /// The launches' cavity model (`[vehicle] cavity`, default map).
+    pub launch_cavity: crate::vehicle::launch::CavityModel,
     /// Discrete axes in iteration order: cavity axes first, powertrain axes last; the last
     /// varies fastest.
     pub axes: Vec<Axis>,
@@ -1139,10 +1142,12 @@ struct VehiclePart {
     powertrain: Powertrain,
     launches: Vec<String>,
     dt: f64,
+    cavity: crate::vehicle::launch::CavityModel,
     input: Option<InputFile>,
 }
 
-const VEHICLE_KEYS: &str = "file, placement, launches, dt [s], motor.power [W], motor.max_speed_rpm [rpm], \
+const VEHICLE_KEYS: &str =
+    "file, placement, launches, dt [s], cavity (map | exact), motor.power [W], motor.max_speed_rpm [rpm], \
                             motor.lambda [-], or any scalar field of the vehicle file (body.mass, ...)";
 
 /// Phase 3: the vehicle (`file`, then overrides of its fields), placement and launches.
@@ -1163,6 +1168,7 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
     let ls = t.map_or_else(Vec::new, |t| leaves(t, "vehicle", false));
     refuse_twice(ctx, "vehicle", &ls)?;
     let (mut placement, mut launches, mut dt) = (Placement::None, Vec::new(), DEFAULT_LAUNCH_DT);
+    let mut cavity = crate::vehicle::launch::CavityModel::Map;
     let mut overridden = false;
     for l in ls {
         let field = format!("vehicle.{}", l.key);
@@ -1181,6 +1187,19 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
             }
             "launches" => launches = parse_launches(ctx, &field, l.value)?,
             "dt" => dt = scalar(ctx, &field, l.value, &LAUNCH_DT)?,
+            "cavity" => {
+                cavity =
+                    match l.value.get_ref().as_str() {
+                        Some("map") => crate::vehicle::launch::CavityModel::Map,
+                        Some("exact") => crate::vehicle::launch::CavityModel::Exact,
+                        _ => return Err(ctx.err(
+                            l.value.span(),
+                            &field,
+                            "allowed values are \"map\" (the design's cavity map, default) and \"exact\" \
+                             (a cavity solve per step iteration)",
+                        )),
+                    }
+            }
             key => match fields::find(vehicle::RANGES, key) {
                 Some(f) => {
                     let n = scalar(ctx, &field, l.value, f)?;
@@ -1211,6 +1230,7 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
         vehicle,
         launches,
         dt,
+        cavity,
         input,
     })
 }
@@ -1613,6 +1633,7 @@ impl SweepSpec {
             inputs: base_input.into_iter().chain(vehicle.input).collect(),
             launches: vehicle.launches,
             launch_dt: vehicle.dt,
+            launch_cavity: vehicle.cavity,
             axes: axes.axes,
             sampled: axes.sampled,
             sample,

@@ -6,6 +6,8 @@
 //! - `maps`: one row per (design, operating point) ([`MapRow`]).
 //! - `launches`: one row per (design, requested launch, time step) ([`LaunchRow`]): the key
 //!   columns then the vehicle module's [`step_columns`].
+//! - `vehicle_maps`: one row per node of each cavity map the launches ran on
+//!   ([`VehicleMapRow`]): the cavity, then the map module's [`map_node_columns`].
 //!
 //! Launch summary columns of `designs` exist for every launch of [`LAUNCHES`] whether
 //! requested or not (one schema for every sweep); `{launch}_status` says which apply and
@@ -16,6 +18,7 @@ use super::spec::LAUNCHES;
 use crate::design::RANGES;
 use crate::output::{Column, Rows, Table, TableWriter};
 use crate::physics::{CavityResult, Status};
+use crate::vehicle::cavity_map::{map_node_columns, MapNodes, NodeRow};
 use crate::vehicle::launch::{LaunchSummary, StepRecord};
 use crate::vehicle::series::{step_columns, Series};
 use crate::vehicle::VehicleError;
@@ -188,9 +191,10 @@ pub fn design_columns() -> &'static Table<Designs> {
                 format!("{l}_status"),
                 "",
                 format!(
-                    "launch {l}: ok (no engine overload, overspeed or unmet demand), infeasible \
-                     (some such steps), motor_never_runs / invalid_case (rejected before running), \
-                     not_requested; the other {l}_* columns are null unless ok or infeasible"
+                    "launch {l}: ok (within the trace-miss tolerances: speed 1 m/s, distance \
+                     0.1 %), trace_miss (beyond them), engine_overspeed, motor_never_runs / \
+                     invalid_case (rejected before running), not_requested; the other {l}_* \
+                     columns are null unless the launch ran"
                 ),
                 move |r: &DesignRow| r.launches[i].status().into(),
             ));
@@ -284,7 +288,7 @@ fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
         }),
         count(
             "engine_overload_steps",
-            "steps asking more than full-load torque",
+            "steps the engine could not carry (run at full load, behind the trace)",
             |s| s.engine_overload_steps,
         ),
         count(
@@ -292,6 +296,19 @@ fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
             "steps with wheel torque not delivered",
             |s| s.unmet_demand_steps,
         ),
+        value(
+            "trace_miss_speed_kmh",
+            "km/h",
+            "largest speed deficit against the trace",
+            |s| Some(s.trace_miss_speed_kmh),
+        ),
+        value(
+            "trace_miss_distance_fraction",
+            "-",
+            "distance deficit over the trace's distance",
+            |s| Some(s.trace_miss_distance_fraction),
+        ),
+        count("steps_behind", "steps behind the trace", |s| s.steps_behind),
     ]
 }
 
@@ -318,8 +335,7 @@ impl LaunchCell<'_> {
         match self {
             LaunchCell::NotRequested => "not_requested",
             LaunchCell::Rejected(why) => why,
-            LaunchCell::Ran(l) if l.feasible => "ok",
-            LaunchCell::Ran(_) => "infeasible",
+            LaunchCell::Ran(l) => l.status.as_str(),
         }
     }
 
@@ -392,6 +408,50 @@ pub fn push_launch_row(w: &mut TableWriter<Launches>, g: &Generated, launch: &st
         launch,
         step: r,
     });
+}
+
+/// Rows of `vehicle_maps`: the cavity maps a chunk's launches ran on (`[vehicle] cavity =
+/// "map"`), one row per node.
+pub struct VehicleMaps;
+
+/// What one `vehicle_maps` row is read from.
+pub struct VehicleMapRow<'a> {
+    pub cavity_id: u64,
+    /// The map's largest torque into one cavity [N·m].
+    pub torque_max: f64,
+    pub node: NodeRow<'a>,
+}
+
+impl Rows for VehicleMaps {
+    type Row<'r> = VehicleMapRow<'r>;
+}
+
+/// Columns of `vehicle_maps`: the cavity and the map's torque range, then the map's nodes
+/// ([`map_node_columns`]).
+pub fn vehicle_maps_columns() -> &'static Table<VehicleMaps> {
+    static TABLE: OnceLock<Table<VehicleMaps>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut c = vec![
+            Column::str(
+                "cavity_id",
+                "",
+                "cavity (see designs.parquet)",
+                |r: &VehicleMapRow| id_hex(r.cavity_id).into(),
+            ),
+            Column::f64(
+                "map_torque_max",
+                "N·m",
+                "the map's largest torque into one cavity (a p1/p2 motor widens it)",
+                |r: &VehicleMapRow| r.torque_max,
+            ),
+        ];
+        c.extend(
+            map_node_columns()
+                .into_iter()
+                .map(|n: Column<MapNodes>| n.nest(|r: &VehicleMapRow| &r.node)),
+        );
+        Table::new(c)
+    })
 }
 
 /// Rows of `maps`.

@@ -31,6 +31,18 @@ pub fn step_columns() -> Vec<Column<Series>> {
         num("time", "s", "time", |r| r.time),
         num("speed", "m/s", "vehicle speed V_Car", |r| r.speed),
         num("speed_kmh", "km/h", "vehicle speed V_Car", |r| r.speed * 3.6),
+        num(
+            "trace_speed",
+            "m/s",
+            "speed the trace asks for (full-load launch: its own speed)",
+            |r| r.trace_speed,
+        ),
+        num(
+            "speed_deficit",
+            "m/s",
+            "trace speed - achieved speed (0 on the trace)",
+            |r| r.speed_deficit(),
+        ),
         num("accel", "m/s^2", "vehicle acceleration", |r| r.accel),
         num("road_load", "N", "Eq. 24 road load", |r| r.road_load),
         num("omega_2", "rad/s", "engine crank speed", |r| r.omega[0]),
@@ -166,7 +178,8 @@ pub fn step_columns() -> Vec<Column<Series>> {
         Column::str(
             "step_status",
             "",
-            "ok, engine_overload, engine_overspeed, unmet_demand, not_converged",
+            "ok, engine_overload (engine at full load, behind the trace), engine_overspeed, \
+             unmet_demand (ran on what reached the wheels, behind the trace), not_converged",
             |r: &StepRecord| r.step_status.as_str().into(),
         ),
         Column::bool(
@@ -178,7 +191,7 @@ pub fn step_columns() -> Vec<Column<Series>> {
         Column::u32(
             "iterations",
             "-",
-            "cavity solves in this step",
+            "cavity solves (exact model) or map evaluations (map model) in this step",
             |r: &StepRecord| r.iterations,
         ),
     ]
