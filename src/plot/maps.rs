@@ -305,7 +305,7 @@ pub const MAP_READ: &[&str] = &[
 
 /// "12.5 rpm"-style speed text of an angular speed in rad/s.
 fn rpm_text(w: f64) -> String {
-    let rpm = w * 30.0 / std::f64::consts::PI;
+    let rpm = crate::units::rad_s_to_rpm(w);
     if (rpm - rpm.round()).abs() < 0.05 {
         format!("{:.0}", rpm.round())
     } else {

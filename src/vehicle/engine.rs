@@ -2,7 +2,7 @@
 //! speed, inertia and a fuel-rate map, with its optimal operating line (the ratio control's
 //! target). The paper gives no engine; the default is documented in `data/vehicle.toml`.
 
-use super::motor::rpm_to_rad_s;
+use crate::units::{rad_s_to_rpm, rpm_to_rad_s};
 use serde::{Deserialize, Serialize};
 
 /// Engine data as in the vehicle TOML `[engine]` section.
@@ -59,7 +59,7 @@ impl EngineData {
 
     /// Full-load torque [N·m] at `omega` [rad/s]; zero outside [first speed, max speed].
     pub fn full_load_torque_at(&self, omega: f64) -> f64 {
-        let rpm = omega * 30.0 / std::f64::consts::PI;
+        let rpm = rad_s_to_rpm(omega);
         let lo = self.full_load_speed_rpm.first().copied().unwrap_or(0.0);
         if rpm < lo * (1.0 - 1e-9) || rpm > self.max_speed_rpm * (1.0 + 1e-9) {
             return 0.0;
@@ -74,7 +74,7 @@ impl EngineData {
         if torque < 0.0 {
             return 0.0;
         }
-        let rpm = omega * 30.0 / std::f64::consts::PI;
+        let rpm = rad_s_to_rpm(omega);
         let (xs, rows) = (&self.fuel_map_speed_rpm, &self.fuel_map_g_per_s);
         let n = xs.len();
         let row = |i: usize| interp(&self.fuel_map_torque, &rows[i], torque);
@@ -171,7 +171,7 @@ mod tests {
         let e = crate::vehicle::Vehicle::default().engine;
         let (p, w) = e.max_power();
         assert!(p > 75e3 && p < 85e3, "{p}");
-        assert!((w * 30.0 / std::f64::consts::PI - 6000.0).abs() < 100.0);
+        assert!((rad_s_to_rpm(w) - 6000.0).abs() < 100.0);
         // Fuel rate grows with torque and speed.
         assert!(e.fuel_rate(300.0, 100.0) > e.fuel_rate(300.0, 50.0));
         assert!(e.fuel_rate(400.0, 50.0) > e.fuel_rate(300.0, 50.0));

@@ -5,6 +5,7 @@
 
 use super::launch::{StepRecord, TimeSeries};
 use crate::output::{Column, OutputError, Rows, Table, TableWriter};
+use crate::units::{m_s_to_kmh, rad_s_to_rpm};
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -30,7 +31,9 @@ pub fn step_columns() -> Vec<Column<Series>> {
     vec![
         num("time", "s", "time", |r| r.time),
         num("speed", "m/s", "vehicle speed V_Car", |r| r.speed),
-        num("speed_kmh", "km/h", "vehicle speed V_Car", |r| r.speed * 3.6),
+        num("speed_kmh", "km/h", "vehicle speed V_Car", |r| {
+            m_s_to_kmh(r.speed)
+        }),
         num(
             "trace_speed",
             "m/s",
@@ -99,7 +102,7 @@ pub fn step_columns() -> Vec<Column<Series>> {
         num("clutch_slip", "-", "1 - omega_6/omega_5", |r| r.clutch_slip),
         num("engine_speed", "rad/s", "engine speed", |r| r.engine_speed),
         num("engine_speed_rpm", "rpm", "engine speed", |r| {
-            r.engine_speed * 30.0 / std::f64::consts::PI
+            rad_s_to_rpm(r.engine_speed)
         }),
         num("engine_torque", "N·m", "engine brake torque", |r| {
             r.engine_torque

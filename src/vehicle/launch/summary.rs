@@ -5,7 +5,8 @@ use super::step::{StepRecord, StepStatus, TimeSeries};
 use super::trace::{trace_miss, TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS};
 use super::{CavityModel, LaunchCase};
 use crate::physics::Status;
-use crate::vehicle::motor::{rad_s_to_rpm, Placement};
+use crate::units::{kmh_to_m_s, m_s_to_kmh, rad_s_to_rpm};
+use crate::vehicle::motor::Placement;
 use crate::vehicle::profile::KMH_100;
 use serde::Serialize;
 
@@ -151,21 +152,19 @@ fn cross(x_a: f64, x_b: f64, x0: f64, y_a: f64, y_b: f64) -> f64 {
     y_a + f * (y_b - y_a)
 }
 
-const KMH: f64 = 3.6;
-
 /// Speed [km/h] above which the motor gives no more torque.
 fn motor_active_until(s: &[StepRecord], motor_max: f64) -> Option<f64> {
     s.iter().rposition(|r| r.motor_torque > 1e-9).map(|j| {
         if j + 1 < s.len() && s[j].motor_speed <= motor_max && s[j + 1].motor_speed > motor_max {
-            cross(
+            m_s_to_kmh(cross(
                 s[j].motor_speed,
                 s[j + 1].motor_speed,
                 motor_max,
                 s[j].speed,
                 s[j + 1].speed,
-            ) * KMH
+            ))
         } else {
-            s[j].speed * KMH
+            m_s_to_kmh(s[j].speed)
         }
     })
 }
@@ -197,7 +196,7 @@ fn motor_alone_until(s: &[StepRecord], motor_max: f64) -> Option<(f64, f64)> {
     } else {
         (s[j].speed, s[j].motor_speed)
     };
-    Some((v * KMH, rad_s_to_rpm(w)))
+    Some((m_s_to_kmh(v), rad_s_to_rpm(w)))
 }
 
 /// The runs of consecutive limited steps.
@@ -210,14 +209,14 @@ fn limited_runs(s: &[StepRecord]) -> Vec<LimitedRun> {
             match runs.last_mut() {
                 Some(run) if prev_limited => {
                     run.to_s = r.time;
-                    run.to_kmh = r.speed * KMH;
+                    run.to_kmh = m_s_to_kmh(r.speed);
                     run.steps += 1;
                 }
                 _ => runs.push(LimitedRun {
                     from_s: r.time,
                     to_s: r.time,
-                    from_kmh: r.speed * KMH,
-                    to_kmh: r.speed * KMH,
+                    from_kmh: m_s_to_kmh(r.speed),
+                    to_kmh: m_s_to_kmh(r.speed),
                     steps: 1,
                     limit: r.step_status,
                 }),
@@ -238,7 +237,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
     let ok = |r: &&StepRecord| r.cavity_status == Status::Ok;
     let cr = range_of(s.iter().filter(ok).map(|r| r.cr));
     let cr_alone = range_of(s.iter().filter(ok).filter(|r| r.motor_alone).map(|r| r.cr));
-    let alone_end = alone_until.map(|(v, _)| v / KMH);
+    let alone_end = alone_until.map(|(v, _)| kmh_to_m_s(v));
     let cr_after = alone_end.and_then(|v_end| {
         range_of(
             s.iter()
@@ -290,7 +289,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
         dt_s: dt,
         steps: s.len(),
         duration_s: last.time,
-        final_speed_kmh: last.speed * KMH,
+        final_speed_kmh: m_s_to_kmh(last.speed),
         motor_energy_j: last.motor_energy,
         motor_active_until_kmh: motor_active_until(s, motor_max),
         motor_alone_until_kmh: alone_until.map(|x| x.0),
@@ -314,7 +313,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
         unmet_demand_steps: unmet,
         not_converged_steps: count(&|r| r.step_status == StepStatus::NotConverged),
         feasible: overload + overspeed + unmet == 0,
-        trace_miss_speed_kmh: miss_speed * KMH,
+        trace_miss_speed_kmh: m_s_to_kmh(miss_speed),
         trace_miss_distance_fraction: miss_dist,
         steps_behind: behind,
         limited_runs: limited_runs(s),
