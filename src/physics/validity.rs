@@ -69,6 +69,15 @@ pub mod warning {
         (BOUNDARY_FILM, "boundary_film"),
     ];
 
+    /// "1 hertz_pressure, 2 hertz_geometry, ...": every bit's value and name, for column
+    /// descriptions.
+    pub fn legend() -> String {
+        ALL.iter()
+            .map(|(bit, name)| format!("{bit} {name}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// The names of the bits set in `mask`, in bit order (unknown bits are ignored).
     pub fn names(mask: u32) -> Vec<&'static str> {
         ALL.iter()
@@ -271,6 +280,15 @@ pub fn apply(design: &Design, geo: &CavityGeometry, op: &OperatingPoint, res: &m
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_warning_legend_lists_every_bit_with_its_value() {
+        assert_eq!(
+            warning::legend(),
+            "1 hertz_pressure, 2 hertz_geometry, 4 mixed_film, 8 massive_slip, 16 negative_slip, \
+             32 boundary_film"
+        );
+    }
 
     /// A Table 3 contact well inside every limit: 2 GPa, a = 0.9 mm, b = 2.8 mm, 0.35 µm.
     fn inside() -> (Design, [ContactSize; 2], CavityResult) {

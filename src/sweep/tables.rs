@@ -526,8 +526,10 @@ pub fn map_columns() -> &'static Table<Maps> {
             Column::u32(
                 "warnings",
                 "-",
-                "soft validity warnings bitmask: 1 hertz_pressure, 2 hertz_geometry, 4 mixed_film, \
-                 8 massive_slip, 16 negative_slip, 32 boundary_film (docs/validity.md)",
+                format!(
+                    "soft validity warnings bitmask: {} (docs/validity.md)",
+                    crate::physics::validity::warning::legend()
+                ),
                 |r: &MapRow| r.result.warnings,
             ),
             num("ratio", "-", "ω_out/ω_in", |r| r.result.ratio),
