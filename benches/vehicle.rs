@@ -8,7 +8,7 @@ use std::hint::black_box;
 use tcvt::batch::Solver;
 use tcvt::vehicle::cavity_map::{CavityMap, MapRequest};
 use tcvt::vehicle::launch::{build_maps, launch_cost, run_launches_on, CavityModel, LaunchCase};
-use tcvt::vehicle::{Placement, Profile};
+use tcvt::vehicle::Placement;
 
 /// The paper's case c (motor on the driveshaft: motor-alone, hand-over and engine phases)
 /// at dt 0.05 s: 501 steps.
@@ -16,17 +16,6 @@ fn case(cavity: CavityModel) -> LaunchCase {
     LaunchCase {
         cavity,
         ..LaunchCase::paper(Placement::P3Driveshaft)
-    }
-}
-
-/// The first 2 s of the same launch (41 steps): the exact model is slow.
-fn short(cavity: CavityModel) -> LaunchCase {
-    LaunchCase {
-        profile: Profile::Table {
-            times: vec![0.0, 2.0],
-            speeds: vec![0.0, 27.8 * 2.0 / 25.0],
-        },
-        ..case(cavity)
     }
 }
 
@@ -42,7 +31,7 @@ fn bench_steps(c: &mut Criterion) {
     let solver = Solver::cpu();
     // One figure of each, as `tcvt bench` prints them.
     pool.install(|| {
-        for k in [case(CavityModel::Map), short(CavityModel::Exact)] {
+        for k in [case(CavityModel::Map), case(CavityModel::Exact)] {
             let cost = launch_cost(&solver, &k).expect("the launch runs");
             eprintln!(
                 "{}: {} steps, {:.1} µs/step, map {:.2} s ({} solves)",
@@ -62,8 +51,9 @@ fn bench_steps(c: &mut Criterion) {
             })
         })
     });
-    let exact = short(CavityModel::Exact);
-    g.throughput(Throughput::Elements(41));
+    // The whole launch on the exact model too (about 6 solves per step over its phases).
+    let exact = case(CavityModel::Exact);
+    g.throughput(Throughput::Elements(501));
     g.bench_function("exact_cpu1", |b| {
         b.iter(|| {
             pool.install(|| {

@@ -17,7 +17,7 @@ use tcvt::gpu::layout::{DesignGpu, HertzIn, JobGpu, LubricantIn, TractionIn};
 use tcvt::physics::contact::{equivalent_modulus, hertz};
 use tcvt::physics::geometry::{cavity_geometry, Attitude};
 use tcvt::physics::lubricant::{film_thickness, limiting_shear_stress, ln_viscosity, shear_stress};
-use tcvt::physics::traction::{classify, traction, traction_capacity, ContactState, RuleKind};
+use tcvt::physics::traction::{classify, relative_error, traction, ContactState, RuleKind, Traction};
 use tcvt::physics::{solve, OperatingPoint, SolverConfig, Status};
 
 /// Write both outputs for inspection and return the path.
@@ -325,12 +325,14 @@ fn traction_kernel_matches_cpu() {
             RuleKind::Outside => 2,
             RuleKind::Far => 3,
         }] += 1;
-        // Scale: the traction capacity ∫τ_L dA (as the CPU's convergence tests), and the
-        // capacity times the semi-axis b for the moment.
-        let f = traction_capacity(&designs[*d as usize].lubricant, s);
-        worst.add("fx", i, (t.fx - g.fx as f64).abs() / f);
-        worst.add("fy", i, (t.fy - g.fy as f64).abs() / f);
-        worst.add("mz", i, (t.mz - g.mz as f64).abs() / (f * s.b));
+        // The metric of the convergence tests, the README and `tcvt bench`:
+        // |ΔF| / capacity and |ΔM| / (capacity · max(a, b)), the worse of the two.
+        let gt = Traction {
+            fx: g.fx as f64,
+            fy: g.fy as f64,
+            mz: g.mz as f64,
+        };
+        worst.add("relative_error", i, relative_error(&designs[*d as usize].lubricant, &gt, &t, s));
         cpu.push((kind, t));
     }
     assert!(kinds[1] > 0 && kinds[2] > 0 && kinds[3] > 0, "rule mix {kinds:?}");

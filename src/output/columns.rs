@@ -152,6 +152,18 @@ impl<T: Rows> Column<T> {
         opt_u32 => OptU32(Option<u32>);
     }
 
+    /// An f64 column read by a plain function: the row type comes from `T`, so a closure
+    /// needs no annotation (`Column::<Series>::num("time", "s", "time", |r| r.time)`; tables
+    /// name their `Column<T>` with a type alias).
+    pub fn num(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+        get: for<'r, 's> fn(&'s T::Row<'r>) -> f64,
+    ) -> Self {
+        Column::f64(name, unit, description, get)
+    }
+
     /// A string column; the accessor may borrow from the row (`Cow::Borrowed`, or
     /// `.into()` on a `&str`) or build the string (`Cow::Owned`).
     pub fn str(

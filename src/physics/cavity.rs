@@ -90,6 +90,34 @@ impl Status {
     }
 }
 
+impl Status {
+    /// A hard validity limit of physics::validity (the solve converged, but outside the
+    /// model's validity), as opposed to a solver outcome.
+    pub fn is_validity_limit(self) -> bool {
+        matches!(
+            self,
+            Status::HertzGeometry | Status::HertzPressure | Status::FilmThickness | Status::ReverseSlip
+        )
+    }
+
+    /// Every status by name, solver outcomes first: the text of the `status` columns'
+    /// descriptions, built from [`Status::ALL`] so a new status cannot go undocumented.
+    pub fn legend() -> String {
+        let names = |limit: bool| -> Vec<&str> {
+            Status::ALL
+                .iter()
+                .filter(|s| s.is_validity_limit() == limit)
+                .map(|s| s.as_str())
+                .collect()
+        };
+        format!(
+            "{}, or a hard validity limit: {}",
+            names(false).join(", "),
+            names(true).join(", ")
+        )
+    }
+}
+
 impl std::fmt::Display for Status {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())

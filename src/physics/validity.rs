@@ -290,6 +290,18 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_status_legend_lists_solver_outcomes_then_validity_limits() {
+        assert_eq!(
+            Status::legend(),
+            "ok, infeasible_geometry, gross_slip, no_load, not_converged, or a hard validity \
+             limit: hertz_geometry, hertz_pressure, film_thickness, reverse_slip"
+        );
+        for s in Status::ALL {
+            assert_eq!(s.is_validity_limit(), s as u32 >= Status::HertzGeometry as u32, "{s}");
+        }
+    }
+
     /// A Table 3 contact well inside every limit: 2 GPa, a = 0.9 mm, b = 2.8 mm, 0.35 µm.
     fn inside() -> (Design, [ContactSize; 2], CavityResult) {
         let d = Design::default();

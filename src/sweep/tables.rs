@@ -469,10 +469,8 @@ impl Rows for Maps {
     type Row<'r> = MapRow<'r>;
 }
 
-/// An f64 column of `maps` (most are).
-fn num(name: &'static str, unit: &'static str, what: &'static str, get: fn(&MapRow) -> f64) -> Column<Maps> {
-    Column::f64(name, unit, what, get)
-}
+/// This table's columns (`MapColumn::num` for the f64 ones, most are).
+type MapColumn = Column<Maps>;
 
 /// Columns of `maps` (built once per process).
 pub fn map_columns() -> &'static Table<Maps> {
@@ -509,18 +507,17 @@ pub fn map_columns() -> &'static Table<Maps> {
                 "grid's target ideal ratio (ratio grids), null for θ grids",
                 |r: &MapRow| Some(r.point.ratio_target).filter(|t| !t.is_nan()),
             ),
-            num("ratio_ideal", "-", "Y_E/Y_S (Eq. 1)", |r| r.result.ratio_ideal),
-            num("input_torque", "N·m", "torque into one cavity", |r| {
+            MapColumn::num("ratio_ideal", "-", "Y_E/Y_S (Eq. 1)", |r| r.result.ratio_ideal),
+            MapColumn::num("input_torque", "N·m", "torque into one cavity", |r| {
                 r.point.input_torque
             }),
-            num("input_speed", "rad/s", "input disk speed", |r| {
+            MapColumn::num("input_speed", "rad/s", "input disk speed", |r| {
                 r.point.input_speed
             }),
             Column::str(
                 "status",
                 "",
-                "ok, infeasible_geometry, gross_slip, no_load, not_converged, or a hard validity \
-                 limit: hertz_geometry, hertz_pressure, film_thickness, reverse_slip",
+                Status::legend(),
                 |r: &MapRow| r.result.status.as_str().into(),
             ),
             Column::u32(
@@ -532,75 +529,75 @@ pub fn map_columns() -> &'static Table<Maps> {
                 ),
                 |r: &MapRow| r.result.warnings,
             ),
-            num("ratio", "-", "ω_out/ω_in", |r| r.result.ratio),
-            num("efficiency", "-", "T_out ω_out / (T_in ω_in)", |r| {
+            MapColumn::num("ratio", "-", "ω_out/ω_in", |r| r.result.ratio),
+            MapColumn::num("efficiency", "-", "T_out ω_out / (T_in ω_in)", |r| {
                 r.result.efficiency
             }),
-            num(
+            MapColumn::num(
                 "cr",
                 "-",
                 "global slip coefficient 1 − ratio/ratio_ideal",
                 |r| r.result.cr,
             ),
-            num("slip_in", "-", "input contact speed slip", |r| r.result.slip_in),
-            num("slip_out", "-", "output contact speed slip", |r| {
+            MapColumn::num("slip_in", "-", "input contact speed slip", |r| r.result.slip_in),
+            MapColumn::num("slip_out", "-", "output contact speed slip", |r| {
                 r.result.slip_out
             }),
-            num("roller_speed", "rad/s", "roller spin speed ω_R", |r| {
+            MapColumn::num("roller_speed", "rad/s", "roller spin speed ω_R", |r| {
                 r.result.roller_speed
             }),
-            num("output_speed", "rad/s", "output disk speed ω_S", |r| {
+            MapColumn::num("output_speed", "rad/s", "output disk speed ω_S", |r| {
                 r.result.output_speed
             }),
-            num(
+            MapColumn::num(
                 "output_torque",
                 "N·m",
                 "torque delivered by the output disk (one cavity)",
                 |r| r.result.output_torque,
             ),
-            num("input_power", "W", "input power (one cavity)", |r| {
+            MapColumn::num("input_power", "W", "input power (one cavity)", |r| {
                 r.result.input_power
             }),
-            num("output_power", "W", "output power (one cavity)", |r| {
+            MapColumn::num("output_power", "W", "output power (one cavity)", |r| {
                 r.result.output_power
             }),
-            num("loss_slip", "W", "slip loss (one cavity)", |r| {
+            MapColumn::num("loss_slip", "W", "slip loss (one cavity)", |r| {
                 r.result.losses.slip
             }),
-            num("loss_side_slip", "W", "side-slip loss (one cavity)", |r| {
+            MapColumn::num("loss_side_slip", "W", "side-slip loss (one cavity)", |r| {
                 r.result.losses.side_slip
             }),
-            num("loss_spin", "W", "spin loss (one cavity)", |r| {
+            MapColumn::num("loss_spin", "W", "spin loss (one cavity)", |r| {
                 r.result.losses.spin
             }),
-            num("loss_bearing", "W", "roller bearing loss (one cavity)", |r| {
+            MapColumn::num("loss_bearing", "W", "roller bearing loss (one cavity)", |r| {
                 r.result.losses.bearing
             }),
-            num("normal_load_in", "N", "input contact normal load", |r| {
+            MapColumn::num("normal_load_in", "N", "input contact normal load", |r| {
                 r.result.input.normal_load
             }),
-            num("normal_load_out", "N", "output contact normal load", |r| {
+            MapColumn::num("normal_load_out", "N", "output contact normal load", |r| {
                 r.result.output.normal_load
             }),
-            num("p0_in", "Pa", "input contact maximum Hertz pressure", |r| {
+            MapColumn::num("p0_in", "Pa", "input contact maximum Hertz pressure", |r| {
                 r.result.input.p0
             }),
-            num("p0_out", "Pa", "output contact maximum Hertz pressure", |r| {
+            MapColumn::num("p0_out", "Pa", "output contact maximum Hertz pressure", |r| {
                 r.result.output.p0
             }),
-            num("film_in", "m", "input contact central film thickness", |r| {
+            MapColumn::num("film_in", "m", "input contact central film thickness", |r| {
                 r.result.input.film_thickness
             }),
-            num("film_out", "m", "output contact central film thickness", |r| {
+            MapColumn::num("film_out", "m", "output contact central film thickness", |r| {
                 r.result.output.film_thickness
             }),
-            num(
+            MapColumn::num(
                 "spin_pole_r_in",
                 "-",
                 "input contact normalised spin-pole radius",
                 |r| r.result.input.spin_pole_r,
             ),
-            num(
+            MapColumn::num(
                 "spin_pole_r_out",
                 "-",
                 "output contact normalised spin-pole radius",

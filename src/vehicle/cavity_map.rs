@@ -924,15 +924,8 @@ impl Rows for MapNodes {
     type Row<'r> = NodeRow<'r>;
 }
 
-/// An f64 column of a map table (most are).
-fn num(
-    name: &'static str,
-    unit: &'static str,
-    what: &'static str,
-    get: fn(&NodeRow) -> f64,
-) -> Column<MapNodes> {
-    Column::f64(name, unit, what, get)
-}
+/// This table's columns (`NodeColumn::num` for the f64 ones, most are).
+type NodeColumn = Column<MapNodes>;
 
 /// The columns of one map node, each with the accessor that reads it (nested after key
 /// columns in the sweep's `vehicle_maps`).
@@ -956,16 +949,16 @@ pub fn map_node_columns() -> Vec<Column<MapNodes>> {
             "index on the line's input-torque (load) axis (0: the boundary)",
             |r: &NodeRow| r.load_node,
         ),
-        num("theta", "rad", "roller tilt", |r| r.line.theta),
-        num("theta_deg", "deg", "roller tilt", |r| r.line.theta.to_degrees()),
-        num("ratio_ideal", "-", "ideal ratio Y_E/Y_S (Eq. 1)", |r| {
+        NodeColumn::num("theta", "rad", "roller tilt", |r| r.line.theta),
+        NodeColumn::num("theta_deg", "deg", "roller tilt", |r| r.line.theta.to_degrees()),
+        NodeColumn::num("ratio_ideal", "-", "ideal ratio Y_E/Y_S (Eq. 1)", |r| {
             r.line.ratio_ideal
         }),
-        num("input_speed", "rad/s", "input disk speed", |r| r.line.input_speed),
-        num("input_torque", "N·m", "torque into ONE cavity", |r| {
+        NodeColumn::num("input_speed", "rad/s", "input disk speed", |r| r.line.input_speed),
+        NodeColumn::num("input_torque", "N·m", "torque into ONE cavity", |r| {
             r.node.input_torque
         }),
-        num(
+        NodeColumn::num(
             "boundary_torque",
             "N·m",
             "lightest load the line carries (its first node)",
@@ -986,12 +979,12 @@ pub fn map_node_columns() -> Vec<Column<MapNodes>> {
         Column::str("status", "", "solve status of the node", |r: &NodeRow| {
             r.node.status.as_str().into()
         }),
-        num("cr", "-", "global slip coefficient", |r| r.node.cr),
-        num("efficiency", "-", "T_out omega_out / (T_in omega_in)", |r| {
+        NodeColumn::num("cr", "-", "global slip coefficient", |r| r.node.cr),
+        NodeColumn::num("efficiency", "-", "T_out omega_out / (T_in omega_in)", |r| {
             r.node.efficiency
         }),
-        num("ratio", "-", "omega_out / omega_in (with slip)", |r| r.node.ratio),
-        num(
+        NodeColumn::num("ratio", "-", "omega_out / omega_in (with slip)", |r| r.node.ratio),
+        NodeColumn::num(
             "output_torque",
             "N·m",
             "torque of the output disk of ONE cavity",

@@ -16,165 +16,158 @@ impl Rows for Series {
     type Row<'r> = StepRecord;
 }
 
-/// An f64 column of the series (most are).
-fn num(
-    name: &'static str,
-    unit: &'static str,
-    what: &'static str,
-    get: fn(&StepRecord) -> f64,
-) -> Column<Series> {
-    Column::f64(name, unit, what, get)
-}
+/// This table's columns (`SeriesColumn::num` for the f64 ones, most are).
+type SeriesColumn = Column<Series>;
 
 /// The columns of one launch step, each with the accessor that reads it.
 pub fn step_columns() -> Vec<Column<Series>> {
     vec![
-        num("time", "s", "time", |r| r.time),
-        num("speed", "m/s", "vehicle speed V_Car", |r| r.speed),
-        num("speed_kmh", "km/h", "vehicle speed V_Car", |r| {
+        SeriesColumn::num("time", "s", "time", |r| r.time),
+        SeriesColumn::num("speed", "m/s", "vehicle speed V_Car", |r| r.speed),
+        SeriesColumn::num("speed_kmh", "km/h", "vehicle speed V_Car", |r| {
             m_s_to_kmh(r.speed)
         }),
-        num(
+        SeriesColumn::num(
             "trace_speed",
             "m/s",
             "speed the trace asks for (full-load launch: its own speed)",
             |r| r.trace_speed,
         ),
-        num(
+        SeriesColumn::num(
             "speed_deficit",
             "m/s",
             "trace speed - achieved speed (0 on the trace)",
             |r| r.speed_deficit(),
         ),
-        num("accel", "m/s^2", "vehicle acceleration", |r| r.accel),
-        num("road_load", "N", "Eq. 24 road load", |r| r.road_load),
-        num("omega_2", "rad/s", "engine crank speed", |r| r.omega[0]),
-        num("omega_3", "rad/s", "CVT input disk speed", |r| r.omega[1]),
-        num("omega_4", "rad/s", "CVT output disk speed", |r| r.omega[2]),
-        num("omega_5", "rad/s", "clutch input speed", |r| r.omega[3]),
-        num("omega_6", "rad/s", "driveshaft speed", |r| r.omega[4]),
-        num("omega_7", "rad/s", "differential input speed", |r| r.omega[5]),
-        num("omega_8", "rad/s", "wheel shaft speed", |r| r.omega[6]),
-        num("omega_9", "rad/s", "wheel speed", |r| r.omega[7]),
-        num("torque_2", "N·m", "T_2 into the input reduction", |r| {
+        SeriesColumn::num("accel", "m/s^2", "vehicle acceleration", |r| r.accel),
+        SeriesColumn::num("road_load", "N", "Eq. 24 road load", |r| r.road_load),
+        SeriesColumn::num("omega_2", "rad/s", "engine crank speed", |r| r.omega[0]),
+        SeriesColumn::num("omega_3", "rad/s", "CVT input disk speed", |r| r.omega[1]),
+        SeriesColumn::num("omega_4", "rad/s", "CVT output disk speed", |r| r.omega[2]),
+        SeriesColumn::num("omega_5", "rad/s", "clutch input speed", |r| r.omega[3]),
+        SeriesColumn::num("omega_6", "rad/s", "driveshaft speed", |r| r.omega[4]),
+        SeriesColumn::num("omega_7", "rad/s", "differential input speed", |r| r.omega[5]),
+        SeriesColumn::num("omega_8", "rad/s", "wheel shaft speed", |r| r.omega[6]),
+        SeriesColumn::num("omega_9", "rad/s", "wheel speed", |r| r.omega[7]),
+        SeriesColumn::num("torque_2", "N·m", "T_2 into the input reduction", |r| {
             r.torque[0]
         }),
-        num("torque_3", "N·m", "T_3 into all cavities", |r| r.torque[1]),
-        num("torque_4", "N·m", "T_4 out of all cavities", |r| r.torque[2]),
-        num("torque_5", "N·m", "T_5 into the clutch", |r| r.torque[3]),
-        num(
+        SeriesColumn::num("torque_3", "N·m", "T_3 into all cavities", |r| r.torque[1]),
+        SeriesColumn::num("torque_4", "N·m", "T_4 out of all cavities", |r| r.torque[2]),
+        SeriesColumn::num("torque_5", "N·m", "T_5 into the clutch", |r| r.torque[3]),
+        SeriesColumn::num(
             "torque_6",
             "N·m",
             "T_6 into the driveshaft (with a p3 motor)",
             |r| r.torque[4],
         ),
-        num("torque_7", "N·m", "T_7 into the differential", |r| r.torque[5]),
-        num("torque_8", "N·m", "T_8 wheel shaft (with a p4 motor)", |r| {
+        SeriesColumn::num("torque_7", "N·m", "T_7 into the differential", |r| r.torque[5]),
+        SeriesColumn::num("torque_8", "N·m", "T_8 wheel shaft (with a p4 motor)", |r| {
             r.torque[6]
         }),
-        num("torque_9", "N·m", "T_9 at the wheels", |r| r.torque[7]),
-        num("theta", "rad", "roller tilt", |r| r.theta),
-        num("theta_deg", "deg", "roller tilt", |r| r.theta.to_degrees()),
-        num(
+        SeriesColumn::num("torque_9", "N·m", "T_9 at the wheels", |r| r.torque[7]),
+        SeriesColumn::num("theta", "rad", "roller tilt", |r| r.theta),
+        SeriesColumn::num("theta_deg", "deg", "roller tilt", |r| r.theta.to_degrees()),
+        SeriesColumn::num(
             "ratio",
             "-",
             "cavity ratio with slip (0 where the solve is not ok)",
             |r| r.ratio,
         ),
-        num("ratio_ideal", "-", "cavity ideal ratio Y_E/Y_S", |r| {
+        SeriesColumn::num("ratio_ideal", "-", "cavity ideal ratio Y_E/Y_S", |r| {
             r.ratio_ideal
         }),
-        num(
+        SeriesColumn::num(
             "cr",
             "-",
             "global slip coefficient (0 where the solve is not ok)",
             |r| r.cr,
         ),
-        num("cvt_efficiency", "-", "cavity efficiency (0 where not ok)", |r| {
+        SeriesColumn::num("cvt_efficiency", "-", "cavity efficiency (0 where not ok)", |r| {
             r.cvt_efficiency
         }),
-        num(
+        SeriesColumn::num(
             "cavity_torque",
             "N·m",
             "torque into ONE cavity (cam torque)",
             |r| r.cavity_torque,
         ),
-        num("clutch_slip", "-", "1 - omega_6/omega_5", |r| r.clutch_slip),
-        num("engine_speed", "rad/s", "engine speed", |r| r.engine_speed),
-        num("engine_speed_rpm", "rpm", "engine speed", |r| {
+        SeriesColumn::num("clutch_slip", "-", "1 - omega_6/omega_5", |r| r.clutch_slip),
+        SeriesColumn::num("engine_speed", "rad/s", "engine speed", |r| r.engine_speed),
+        SeriesColumn::num("engine_speed_rpm", "rpm", "engine speed", |r| {
             rad_s_to_rpm(r.engine_speed)
         }),
-        num("engine_torque", "N·m", "engine brake torque", |r| {
+        SeriesColumn::num("engine_torque", "N·m", "engine brake torque", |r| {
             r.engine_torque
         }),
-        num("engine_power", "W", "engine power", |r| r.engine_power),
-        num(
+        SeriesColumn::num("engine_power", "W", "engine power", |r| r.engine_power),
+        SeriesColumn::num(
             "engine_full_load_torque",
             "N·m",
             "full-load torque at the engine speed",
             |r| r.engine_full_load_torque,
         ),
-        num("motor_speed", "rad/s", "motor (its shaft) speed", |r| {
+        SeriesColumn::num("motor_speed", "rad/s", "motor (its shaft) speed", |r| {
             r.motor_speed
         }),
-        num("motor_torque", "N·m", "motor torque", |r| r.motor_torque),
-        num("motor_power", "W", "motor mechanical power", |r| r.motor_power),
-        num(
+        SeriesColumn::num("motor_torque", "N·m", "motor torque", |r| r.motor_torque),
+        SeriesColumn::num("motor_power", "W", "motor mechanical power", |r| r.motor_power),
+        SeriesColumn::num(
             "motor_available_torque",
             "N·m",
             "motor torque limit at its speed",
             |r| r.motor_available_torque,
         ),
-        num(
+        SeriesColumn::num(
             "motor_needed_torque",
             "N·m",
             "torque the motor's shaft asks for",
             |r| r.motor_needed_torque,
         ),
-        num("fuel_rate", "g/s", "engine fuel rate", |r| r.fuel_rate),
-        num("brake_torque", "N·m", "brake torque T_F (Eq. 25)", |r| {
+        SeriesColumn::num("fuel_rate", "g/s", "engine fuel rate", |r| r.fuel_rate),
+        SeriesColumn::num("brake_torque", "N·m", "brake torque T_F (Eq. 25)", |r| {
             r.brake_torque
         }),
-        num("wheel_power", "W", "T_9 omega_9", |r| r.wheel_power),
-        num(
+        SeriesColumn::num("wheel_power", "W", "T_9 omega_9", |r| r.wheel_power),
+        SeriesColumn::num(
             "wheel_torque_deficit",
             "N·m",
             "wheel torque asked for but not delivered",
             |r| r.wheel_torque_deficit,
         ),
-        num("loss_input_reduction", "W", "input reduction loss", |r| {
+        SeriesColumn::num("loss_input_reduction", "W", "input reduction loss", |r| {
             r.loss_input_reduction
         }),
-        num("loss_cvt", "W", "cavities loss", |r| r.loss_cvt),
-        num("loss_output_reduction", "W", "output reduction loss", |r| {
+        SeriesColumn::num("loss_cvt", "W", "cavities loss", |r| r.loss_cvt),
+        SeriesColumn::num("loss_output_reduction", "W", "output reduction loss", |r| {
             r.loss_output_reduction
         }),
-        num("loss_clutch", "W", "clutch loss", |r| r.loss_clutch),
-        num("loss_driveshaft", "W", "driveshaft loss", |r| r.loss_driveshaft),
-        num("loss_differential", "W", "differential loss", |r| {
+        SeriesColumn::num("loss_clutch", "W", "clutch loss", |r| r.loss_clutch),
+        SeriesColumn::num("loss_driveshaft", "W", "driveshaft loss", |r| r.loss_driveshaft),
+        SeriesColumn::num("loss_differential", "W", "differential loss", |r| {
             r.loss_differential
         }),
-        num("loss_brake", "W", "brake loss", |r| r.loss_brake),
-        num(
+        SeriesColumn::num("loss_brake", "W", "brake loss", |r| r.loss_brake),
+        SeriesColumn::num(
             "inertia_power_engine",
             "W",
             "power into the engine inertia",
             |r| r.inertia_power_engine,
         ),
-        num(
+        SeriesColumn::num(
             "inertia_power_driveshaft",
             "W",
             "power into the driveshaft inertia",
             |r| r.inertia_power_driveshaft,
         ),
-        num("engine_energy", "J", "cumulative engine energy", |r| {
+        SeriesColumn::num("engine_energy", "J", "cumulative engine energy", |r| {
             r.engine_energy
         }),
-        num("motor_energy", "J", "cumulative motor energy", |r| r.motor_energy),
-        num("wheel_energy", "J", "cumulative work at the wheels", |r| {
+        SeriesColumn::num("motor_energy", "J", "cumulative motor energy", |r| r.motor_energy),
+        SeriesColumn::num("wheel_energy", "J", "cumulative work at the wheels", |r| {
             r.wheel_energy
         }),
-        num("fuel_mass", "g", "cumulative fuel", |r| r.fuel_mass),
+        SeriesColumn::num("fuel_mass", "g", "cumulative fuel", |r| r.fuel_mass),
         Column::str("cavity_status", "", "cavity solve status", |r: &StepRecord| {
             r.cavity_status.as_str().into()
         }),
