@@ -332,7 +332,11 @@ fn traction_kernel_matches_cpu() {
             fy: g.fy as f64,
             mz: g.mz as f64,
         };
-        worst.add("relative_error", i, relative_error(&designs[*d as usize].lubricant, &gt, &t, s));
+        worst.add(
+            "relative_error",
+            i,
+            relative_error(&designs[*d as usize].lubricant, &gt, &t, s),
+        );
         cpu.push((kind, t));
     }
     assert!(kinds[1] > 0 && kinds[2] > 0 && kinds[3] > 0, "rule mix {kinds:?}");
@@ -385,5 +389,49 @@ fn full_solve_matches_cpu_on_10k_points() {
         };
         let p = dump("full_solve", &pick(&cpu), &pick(&gpu));
         panic!("full solve: {:?}; worst rows in {}", report.failures, p.display());
+    }
+}
+
+#[test]
+fn reversed_solve_matches_cpu() {
+    let Some(ctx) = context("reversed_solve_matches_cpu") else {
+        return;
+    };
+    // The random points of the 10k test with the torque reversed (the output disk driving):
+    // the same tolerances, statuses equal up to the same boundary allowance.
+    let cfg = SolverConfig::default();
+    let solver = GpuSolver::new(ctx).expect("GPU solver");
+    let (designs, mut jobs) = random_jobs(2_000, 2027);
+    for j in &mut jobs {
+        j.point.input_torque = -j.point.input_torque;
+    }
+    let cpu = solve_cpu(&designs, &jobs, &cfg);
+    let gpu = solver.solve(&designs, &jobs, &cfg).expect("GPU solve");
+    let ok = cpu.iter().filter(|r| r.status == Status::Ok).count();
+    assert!(ok > jobs.len() / 2, "only {ok} reversed points ok on the CPU");
+    assert!(
+        cpu.iter()
+            .filter(|r| r.status == Status::Ok)
+            .all(|r| r.input_torque < 0.0),
+        "a reversed point came back forward"
+    );
+    let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
+    eprintln!("reversed: {ok} ok; {}", report.summary());
+    if !report.pass {
+        let idx: Vec<usize> = report
+            .worst
+            .iter()
+            .filter_map(|w| w.worst_index)
+            .chain(report.disagreements.iter().map(|d| d.index).take(20))
+            .collect();
+        let pick = |rows: &[tcvt::CavityResult]| -> Vec<(usize, OperatingPoint, tcvt::CavityResult)> {
+            idx.iter().map(|&i| (i, jobs[i].point, rows[i])).collect()
+        };
+        let p = dump("reversed_solve", &pick(&cpu), &pick(&gpu));
+        panic!(
+            "reversed solve: {:?}; worst rows in {}",
+            report.failures,
+            p.display()
+        );
     }
 }

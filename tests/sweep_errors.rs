@@ -125,8 +125,8 @@ fn bounds_outside_the_admissible_space_are_refused() {
     assert_has(&m, &["bad.toml:2:", "lubricant.eta0", "outside"]);
     let m = err("[axes]\n\"lubricant.eta_inf\" = [1e-3, 5e-3]\n");
     assert_has(&m, &["bad.toml", "lubricant.eta_inf", "η∞ < η0"]);
-    let m = err("[grid]\ninput_torque = [-5.0]\n");
-    assert_has(&m, &["bad.toml:2:", "grid.input_torque", "[0, 100000] N·m"]);
+    let m = err("[grid]\ninput_torque = [-2e5]\n");
+    assert_has(&m, &["bad.toml:2:", "grid.input_torque", "[-100000, 100000] N·m"]);
     let m = err("[vehicle]\nmotor = { power = -1.0 }\n");
     assert_has(&m, &["bad.toml:2:", "vehicle.motor.power", "[0, 1000000] W"]);
     let m = err("[vehicle]\ndt = 2.0\n");

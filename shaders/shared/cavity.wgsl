@@ -72,6 +72,14 @@ struct SolveCtx {
     s: SetupGpu,
 }
 
+// +1 in forward flow, −1 in reverse (input torque < 0: the output disk driving).
+fn flow_of(ctx: SolveCtx) -> f32 {
+    if (ctx.torque_target < 0.0) {
+        return -1.0;
+    }
+    return 1.0;
+}
+
 struct Eval {
     st: TractionState,
     tr: vec3<f32>,
@@ -324,13 +332,15 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
         return st;
     }
     st.ratio_ideal = geo.ratio_ideal;
-    if (job.input_torque <= 0.0 || job.input_speed <= 0.0) {
+    // A negative torque is reverse power flow (the output disk driving); zero is no load.
+    if (job.input_torque == 0.0 || job.input_speed <= 0.0) {
         st.status = STATUS_NO_LOAD;
         return st;
     }
     let nrc = d.rollers_per_cavity;
     // Loading cam (Eq. 22) and bearing loss (Eq. 23).
-    let fa = 2.0 * PI * job.input_torque / d.cam_lead + d.cam_preload;
+    // Bidirectional cam: it clamps on |T| (physics::cam::axial_force).
+    let fa = 2.0 * PI * abs(job.input_torque) / d.cam_lead + d.cam_preload;
     let q_e = fa / (nrc * geo.input.sin_delta);
     let q_s = fa / (nrc * geo.output.sin_delta);
     let load = (q_e + q_s) * d.cos_gamma;
@@ -347,7 +357,7 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
     st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
     st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
     st.which = 0u;
-    st.q = search_start(params.ftol_rel * st.ctx.torque_target, SLIP_GUESS);
+    st.q = search_start(params.ftol_rel * abs(st.ctx.torque_target), flow_of(st.ctx) * SLIP_GUESS);
     st.converged = 1u;
     st.evals = 0u;
     st.running = 1u;
@@ -368,11 +378,15 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
     (*st).evals += 1u;
     let code = search_update(&q, s, balance_of(ctx, which, ev.tr));
     (*st).q = q;
-    if (code == SEARCH_GROSS_SLIP) {
-        (*st).status = STATUS_GROSS_SLIP;
-        (*st).running = 0u;
-    } else if (code == SEARCH_TOO_LOW) {
-        (*st).status = STATUS_NOT_CONVERGED;
+    // Past the slip in the direction of flow the traction cannot carry the demand (gross
+    // slip); the other way nothing brings the balance down (physics::cavity::BracketError).
+    let flow = flow_of(ctx);
+    if (code == SEARCH_GROSS_SLIP || code == SEARCH_TOO_LOW) {
+        if ((code == SEARCH_GROSS_SLIP) == (flow > 0.0)) {
+            (*st).status = STATUS_GROSS_SLIP;
+        } else {
+            (*st).status = STATUS_NOT_CONVERGED;
+        }
         (*st).running = 0u;
     } else if (code != SEARCH_GOING) {
         if (code != SEARCH_ROOT) {
@@ -390,8 +404,8 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
             let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
             (*st).which = 1u;
             // Both contacts carry about the same traction: s_in is the output's best guess.
-            var guess = SLIP_GUESS;
-            if (s > 1e-4 && s < 0.5) {
+            var guess = flow * SLIP_GUESS;
+            if (flow * s > 1e-4 && flow * s < 0.5) {
                 guess = s;
             }
             (*st).q = search_start(params.ftol_rel * scale, guess);
@@ -441,9 +455,13 @@ fn cavity_finish(d: DesignGpu, st: CavityState) -> CavityOut {
     res.output_torque = t_out;
     res.input_power = t_in * ctx.omega_e;
     res.output_power = t_out * omega_s;
+    // Power out over power in, in the direction of flow.
+    let flow = flow_of(ctx);
     res.efficiency = 0.0;
-    if (res.input_power > 0.0) {
+    if (flow > 0.0 && res.input_power > 0.0) {
         res.efficiency = res.output_power / res.input_power;
+    } else if (flow < 0.0 && res.output_power < 0.0 && res.input_power < 0.0) {
+        res.efficiency = res.input_power / res.output_power;
     }
     res.loss_slip = nrc * (tr_e.x * ev_e.st.v_slip + tr_s.x * ev_s.st.v_slip);
     res.loss_side_slip = nrc * (tr_e.y * ev_e.st.v_side + tr_s.y * ev_s.st.v_side);
@@ -453,7 +471,7 @@ fn cavity_finish(d: DesignGpu, st: CavityState) -> CavityOut {
     res.output = contact_out(ctx.s, ev_s);
     if (st.converged == 0u) {
         res.status = STATUS_NOT_CONVERGED;
-    } else if (res.output_power <= 0.0) {
+    } else if (flow * res.output_power <= 0.0) {
         res.status = STATUS_NO_LOAD;
     } else {
         res.status = STATUS_OK;

@@ -55,18 +55,23 @@ fn validity_apply(d: DesignGpu, res: ptr<function, CavityOut>, st: CavityState) 
     if ((*res).status == STATUS_OK) {
         let film = min((*res).input.film_thickness, (*res).output.film_thickness);
         let sigma = d.composite_roughness;
-        let cr = (*res).cr;
+        // Slips in the direction of flow (reverse: input torque < 0, every slip negative).
+        var flow = 1.0;
+        if ((*res).input_torque < 0.0) {
+            flow = -1.0;
+        }
+        let cr = flow * (*res).cr;
         // physics::validity::kinematic_slip: cr against the ratio at no sliding.
         let pe = (*res).input.phi;
         let ps = (*res).output.phi;
         let sin_e = sin(0.5 * pe);
         let sin_s = sin(0.5 * ps);
         let cos_s = cos(ps);
-        let cr_kin = cr * cos(pe) / cos_s + 2.0 * (sin_e * sin_e - sin_s * sin_s) / cos_s;
+        let cr_kin = cr * cos(pe) / cos_s + flow * 2.0 * (sin_e * sin_e - sin_s * sin_s) / cos_s;
         let reverse = !(cr_kin >= -SLIP_SIGN_TOL);
         let v_tol = -SLIP_SIGN_TOL * d.r_r * (*res).roller_speed;
-        let negative = (*res).slip_in < -SLIP_SIGN_TOL || (*res).slip_out < -SLIP_SIGN_TOL || cr < -SLIP_SIGN_TOL
-            || (*res).input.v_slip < v_tol || (*res).output.v_slip < v_tol;
+        let negative = flow * (*res).slip_in < -SLIP_SIGN_TOL || flow * (*res).slip_out < -SLIP_SIGN_TOL
+            || cr < -SLIP_SIGN_TOL || flow * (*res).input.v_slip < v_tol || flow * (*res).output.v_slip < v_tol;
         if (limit == STATUS_OK) {
             if (!(film >= d.min_film_thickness)) {
                 limit = STATUS_FILM_THICKNESS;

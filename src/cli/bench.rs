@@ -139,7 +139,10 @@ impl States {
         anyhow::ensure!(!states.is_empty(), "no benchmark state solved ok");
         let lub = &designs[0].lubricant;
         let sample: Vec<usize> = (0..states.len()).step_by((states.len() / 8).max(1)).collect();
-        let refs = sample.par_iter().map(|&i| traction_reference(lub, &states[i])).collect();
+        let refs = sample
+            .par_iter()
+            .map(|&i| traction_reference(lub, &states[i]))
+            .collect();
         Ok(States { states, sample, refs })
     }
 
@@ -347,7 +350,9 @@ impl Report {
         let (cpu1_s, cpua_s) = (Some(c.solves_1), Some(c.solves_all));
         println!(
             "adapter: {}",
-            g.adapter.clone().unwrap_or_else(|| g.note.clone().unwrap_or_default())
+            g.adapter
+                .clone()
+                .unwrap_or_else(|| g.note.clone().unwrap_or_default())
         );
         println!(
             "rule {} x {} = {} nodes/integral; error vs converged reference (of capacity): cpu {:.2e}, gpu {}",
@@ -357,7 +362,8 @@ impl Report {
             c.integral_rel_error,
             fmt(g.integral_rel_error)
         );
-        let row = |what: &str, a: String, b: String, c: String| println!("{what:<22} {a:>14} {b:>14} {c:>14}");
+        let row =
+            |what: &str, a: String, b: String, c: String| println!("{what:<22} {a:>14} {b:>14} {c:>14}");
         row(
             "",
             "cpu 1 thread".into(),

@@ -17,8 +17,9 @@ pub struct PointArgs {
     /// Input disk speed ω_E [rad/s].
     #[arg(long, default_value_t = 300.0)]
     pub input_speed: f64,
-    /// Torque into ONE cavity [N·m] (the loading cam sees this torque).
-    #[arg(long, default_value_t = 50.0)]
+    /// Torque into ONE cavity [N·m] (the loading cam sees |T|); negative: reverse power flow,
+    /// the output disk driving the input one.
+    #[arg(long, default_value_t = 50.0, allow_negative_numbers = true)]
     pub input_torque: f64,
     /// Roller misalignment α (about the radial axis) [deg].
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
@@ -68,8 +69,8 @@ pub fn run(args: PointArgs) -> Result<()> {
     check(
         "input-torque",
         args.input_torque,
-        args.input_torque >= 0.0,
-        "[0, inf) N·m",
+        args.input_torque.is_finite(),
+        "(-inf, inf) N·m (negative: reverse power flow, the output disk driving)",
     )?;
     check(
         "theta-deg",

@@ -4,9 +4,11 @@ use super::geometry::CavityGeometry;
 use crate::design::Design;
 use std::f64::consts::PI;
 
-/// Axial cam force F_a = 2π T / L_c + preload [N], for the torque `t` [N·m] of one cavity.
+/// Axial cam force F_a = 2π |T| / L_c + preload [N], for the torque `t` [N·m] of one cavity.
+/// The cam is bidirectional (ramps both ways, docs/model.md): a reversed torque (power flowing
+/// from the output disk back to the input) clamps the cavity as hard as the same forward one.
 pub fn axial_force(design: &Design, t: f64) -> f64 {
-    2.0 * PI * t / design.cam.lead + design.cam.preload
+    2.0 * PI * t.abs() / design.cam.lead + design.cam.preload
 }
 
 /// Eq. 22: normal contact loads Q_E, Q_S [N] = F_a / (N_rc sin δ_i) with sin δ_i = |X_i|/R

@@ -327,10 +327,12 @@ enum BracketError {
 }
 
 impl BracketError {
-    fn status(self) -> Status {
-        match self {
-            BracketError::TooHigh => Status::GrossSlip,
-            BracketError::TooLow => Status::NotConverged,
+    /// The status of a failed bracket: past the slip in the direction of flow the traction
+    /// cannot carry the demand (gross slip); the other way nothing brings the balance down.
+    fn status(self, reverse: bool) -> Status {
+        match (self, reverse) {
+            (BracketError::TooHigh, false) | (BracketError::TooLow, true) => Status::GrossSlip,
+            (BracketError::TooLow, false) | (BracketError::TooHigh, true) => Status::NotConverged,
         }
     }
 }
@@ -409,7 +411,8 @@ pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> Cavity
         ratio_ideal: geo.ratio_ideal(),
         ..Default::default()
     };
-    if op.input_torque <= 0.0 || op.input_speed <= 0.0 {
+    // A negative torque is reverse power flow (the output disk driving); zero is no load.
+    if op.input_torque == 0.0 || op.input_speed <= 0.0 {
         res.status = Status::NoLoad;
         return res;
     }
@@ -449,8 +452,12 @@ fn solve_with_geometry(
     let h_over_r = geo.h / r;
     let mut evals = 0u32;
 
-    // 1. Input disk torque per roller: Y_E F_S,E + M_S,E z_E,X.
+    // 1. Input disk torque per roller: Y_E F_S,E + M_S,E z_E,X. In reverse flow (target < 0)
+    // the same balances hold with the slips negative: the roller overruns the input disk and
+    // the output disk overruns the roller, so each driving surface is the faster one.
     let target = op.input_torque / nrc;
+    let reverse = target < 0.0;
+    let flow = if reverse { -1.0 } else { 1.0 };
     let y_e = geo.input.height();
     let zex = geo.input.z.x;
     let input_eval = |s: f64| -> (ContactState, Traction) {
@@ -466,15 +473,15 @@ fn solve_with_geometry(
         last_in = (s, Some((st, tr)));
         y_e * tr.fx + tr.mz * zex - target
     };
-    let (lo, hi) = match bracket(&mut f_in, SLIP_GUESS, S_MIN, S_MAX, &mut evals) {
+    let (lo, hi) = match bracket(&mut f_in, flow * SLIP_GUESS, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
-            res.status = e.status();
+            res.status = e.status(reverse);
             res.evaluations = evals;
             return res;
         }
     };
-    let (s_in, _, it, ok_in) = anderson_bjorck(&mut f_in, lo, hi, cfg.rtol * target, cfg.max_iter);
+    let (s_in, _, it, ok_in) = anderson_bjorck(&mut f_in, lo, hi, cfg.rtol * target.abs(), cfg.max_iter);
     evals += it;
     let (st_e, tr_e) = match last_in {
         (s, Some(v)) if s == s_in => v,
@@ -501,15 +508,15 @@ fn solve_with_geometry(
     };
     let scale = geo.r_r * (tr_e.fx.abs() + tr_e.fy.abs()) + h_over_r * tr_e.mz.abs() + t_bl;
     // Both contacts carry about the same traction: the input slip is the output's best guess.
-    let guess_out = if s_in > 1e-4 && s_in < 0.5 {
+    let guess_out = if flow * s_in > 1e-4 && flow * s_in < 0.5 {
         s_in
     } else {
-        SLIP_GUESS
+        flow * SLIP_GUESS
     };
     let (lo, hi) = match bracket(&mut g_out, guess_out, S_MIN, S_MAX, &mut evals) {
         Ok(b) => b,
         Err(e) => {
-            res.status = e.status();
+            res.status = e.status(reverse);
             res.evaluations = evals;
             return res;
         }
@@ -540,8 +547,12 @@ fn solve_with_geometry(
     res.output_torque = t_out;
     res.input_power = t_in * omega_e;
     res.output_power = t_out * omega_s;
-    res.efficiency = if res.input_power > 0.0 {
+    // Power out over power in, in the direction of flow: reversed, the output disk gives
+    // −P_out and the input disk receives −P_in.
+    res.efficiency = if !reverse && res.input_power > 0.0 {
         res.output_power / res.input_power
+    } else if reverse && res.output_power < 0.0 && res.input_power < 0.0 {
+        res.input_power / res.output_power
     } else {
         0.0
     };
@@ -556,7 +567,7 @@ fn solve_with_geometry(
     res.evaluations = evals;
     res.status = if !(ok_in && ok_out) {
         Status::NotConverged
-    } else if res.output_power <= 0.0 {
+    } else if flow * res.output_power <= 0.0 {
         Status::NoLoad
     } else {
         Status::Ok

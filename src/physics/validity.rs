@@ -223,7 +223,10 @@ pub fn check(design: &Design, sizes: &[ContactSize; 2], solved: Option<&CavityRe
         let film = worse(r.input.film_thickness, r.output.film_thickness, false);
         // λ < limit written as h < limit·σ, so σ = 0 (ideally smooth) never divides.
         let sigma = composite_roughness(design);
-        let reverse = below(kinematic_slip(r), -SLIP_SIGN_TOL);
+        // Slips are measured in the direction of flow: reversed (the output disk driving,
+        // input torque < 0) every slip of a creeping cavity is negative.
+        let flow = if r.input_torque < 0.0 { -1.0 } else { 1.0 };
+        let reverse = below(flow * kinematic_slip(r), -SLIP_SIGN_TOL);
         if limit.is_none() {
             limit = if below(film, design.lubricant.min_film_thickness) {
                 Some(Status::FilmThickness)
@@ -238,16 +241,18 @@ pub fn check(design: &Design, sizes: &[ContactSize; 2], solved: Option<&CavityRe
         } else if film < LAMBDA_FULL_FILM * sigma {
             w |= warning::MIXED_FILM;
         }
-        if r.cr > MASSIVE_SLIP {
+        if flow * r.cr > MASSIVE_SLIP {
             w |= warning::MASSIVE_SLIP;
         }
         // One contact sliding backwards (V_slip < 0 relative to the roller's surface speed),
         // or a speed slip below zero, while the cavity as a whole does not overrun.
         let u = design.geometry.cavity_radius * design.gamma().sin() * r.roller_speed;
-        let negative = [r.slip_in, r.slip_out, r.cr].iter().any(|s| *s < -SLIP_SIGN_TOL)
+        let negative = [r.slip_in, r.slip_out, r.cr]
+            .iter()
+            .any(|s| flow * s < -SLIP_SIGN_TOL)
             || [r.input.v_slip, r.output.v_slip]
                 .iter()
-                .any(|v| *v < -SLIP_SIGN_TOL * u);
+                .any(|v| flow * v < -SLIP_SIGN_TOL * u);
         if !reverse && negative {
             w |= warning::NEGATIVE_SLIP;
         }
@@ -298,7 +303,11 @@ mod tests {
              limit: hertz_geometry, hertz_pressure, film_thickness, reverse_slip"
         );
         for s in Status::ALL {
-            assert_eq!(s.is_validity_limit(), s as u32 >= Status::HertzGeometry as u32, "{s}");
+            assert_eq!(
+                s.is_validity_limit(),
+                s as u32 >= Status::HertzGeometry as u32,
+                "{s}"
+            );
         }
     }
 

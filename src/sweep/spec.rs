@@ -185,8 +185,9 @@ const GRID_RATIO: FieldInfo = info(
 const GRID_TORQUE: FieldInfo = info(
     "grid.input_torque",
     "N·m",
-    Bounds::closed(0.0, 1e5),
-    "from no load to 100 kN·m into one cavity, far past gross slip",
+    Bounds::closed(-1e5, 1e5),
+    "up to 100 kN·m into one cavity either way, far past gross slip; negative is reverse power \
+     flow (the output disk driving), 0 no load",
 );
 const GRID_SPEED: FieldInfo = info(
     "grid.input_speed",

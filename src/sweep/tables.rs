@@ -514,12 +514,9 @@ pub fn map_columns() -> &'static Table<Maps> {
             MapColumn::num("input_speed", "rad/s", "input disk speed", |r| {
                 r.point.input_speed
             }),
-            Column::str(
-                "status",
-                "",
-                Status::legend(),
-                |r: &MapRow| r.result.status.as_str().into(),
-            ),
+            Column::str("status", "", Status::legend(), |r: &MapRow| {
+                r.result.status.as_str().into()
+            }),
             Column::u32(
                 "warnings",
                 "-",
