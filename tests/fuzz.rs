@@ -1835,8 +1835,9 @@ fn sweep_ok(s: &SweepSpec) -> Result<(), String> {
             return Err(format!("accepted grid {name} {v:?}"));
         }
     }
-    if g.speeds.iter().any(|x| *x <= 0.0) || g.torques.iter().any(|x| *x < 0.0) {
-        return Err("accepted a grid speed ≤ 0 or torque < 0".into());
+    // Torques run both ways (negative: reverse power flow), within the field's ±100 kN·m.
+    if g.speeds.iter().any(|x| *x <= 0.0) || g.torques.iter().any(|x| x.abs() > 1e5) {
+        return Err("accepted a grid speed ≤ 0 or |torque| > 1e5 N·m".into());
     }
     let pt = &s.base_powertrain;
     if ![pt.motor_power, pt.motor_max_speed, pt.motor_lambda]

@@ -300,16 +300,7 @@ fn traction_kernel_matches_cpu() {
     let cfg = SolverConfig::default();
     let inputs: Vec<TractionIn> = states
         .iter()
-        .map(|(d, s)| TractionIn {
-            design: *d,
-            a: s.a as f32,
-            b: s.b as f32,
-            p0: s.p0 as f32,
-            film: s.film as f32,
-            v_slip: s.v_slip as f32,
-            v_side: s.v_side as f32,
-            omega_spin: s.omega_spin as f32,
-        })
+        .map(|(d, s)| TractionIn::from_state(*d, s))
         .collect();
     let gpu =
         tcvt::gpu::traction(&ctx.device, &ctx.queue, &table, &inputs, &cfg.rule).expect("traction kernel");
@@ -377,19 +368,7 @@ fn full_solve_matches_cpu_on_10k_points() {
     let gpu = solver.solve(&designs, &jobs, &cfg).expect("GPU solve");
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
     eprintln!("{}", report.summary());
-    if !report.pass {
-        let idx: Vec<usize> = report
-            .worst
-            .iter()
-            .filter_map(|w| w.worst_index)
-            .chain(report.disagreements.iter().map(|d| d.index).take(20))
-            .collect();
-        let pick = |rows: &[tcvt::CavityResult]| -> Vec<(usize, OperatingPoint, tcvt::CavityResult)> {
-            idx.iter().map(|&i| (i, jobs[i].point, rows[i])).collect()
-        };
-        let p = dump("full_solve", &pick(&cpu), &pick(&gpu));
-        panic!("full solve: {:?}; worst rows in {}", report.failures, p.display());
-    }
+    fail_with_worst_rows("full_solve", &report, &jobs, &cpu, &gpu);
 }
 
 #[test]
@@ -417,21 +396,30 @@ fn reversed_solve_matches_cpu() {
     );
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
     eprintln!("reversed: {ok} ok; {}", report.summary());
-    if !report.pass {
-        let idx: Vec<usize> = report
-            .worst
-            .iter()
-            .filter_map(|w| w.worst_index)
-            .chain(report.disagreements.iter().map(|d| d.index).take(20))
-            .collect();
-        let pick = |rows: &[tcvt::CavityResult]| -> Vec<(usize, OperatingPoint, tcvt::CavityResult)> {
-            idx.iter().map(|&i| (i, jobs[i].point, rows[i])).collect()
-        };
-        let p = dump("reversed_solve", &pick(&cpu), &pick(&gpu));
-        panic!(
-            "reversed solve: {:?}; worst rows in {}",
-            report.failures,
-            p.display()
-        );
+    fail_with_worst_rows("reversed_solve", &report, &jobs, &cpu, &gpu);
+}
+
+/// Panic with the report's failures when it did not pass, after dumping the worst rows and
+/// the first status disagreements of both backends to `test-output/NAME.txt`.
+fn fail_with_worst_rows(
+    name: &str,
+    report: &tcvt::batch::validate::Report,
+    jobs: &[tcvt::batch::Job],
+    cpu: &[tcvt::CavityResult],
+    gpu: &[tcvt::CavityResult],
+) {
+    if report.pass {
+        return;
     }
+    let idx: Vec<usize> = report
+        .worst
+        .iter()
+        .filter_map(|w| w.worst_index)
+        .chain(report.disagreements.iter().map(|d| d.index).take(20))
+        .collect();
+    let pick = |rows: &[tcvt::CavityResult]| -> Vec<(usize, OperatingPoint, tcvt::CavityResult)> {
+        idx.iter().map(|&i| (i, jobs[i].point, rows[i])).collect()
+    };
+    let p = dump(name, &pick(cpu), &pick(gpu));
+    panic!("{name}: {:?}; worst rows in {}", report.failures, p.display());
 }

@@ -8,13 +8,9 @@
 use tcvt::design::Design;
 use tcvt::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
 
+/// An aligned point at tilt `theta_deg` [deg].
 fn op(theta_deg: f64, speed: f64, torque: f64) -> OperatingPoint {
-    OperatingPoint {
-        theta: theta_deg.to_radians(),
-        input_speed: speed,
-        input_torque: torque,
-        ..Default::default()
-    }
+    OperatingPoint::aligned(theta_deg.to_radians(), speed, torque)
 }
 
 #[test]

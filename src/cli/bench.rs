@@ -235,19 +235,7 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
     let n_int = 8192usize;
     let states = &st.states;
     let inputs: Vec<TractionIn> = (0..n_int)
-        .map(|i| {
-            let s = &states[i % states.len()];
-            TractionIn {
-                design: 0,
-                a: s.a as f32,
-                b: s.b as f32,
-                p0: s.p0 as f32,
-                film: s.film as f32,
-                v_slip: s.v_slip as f32,
-                v_side: s.v_side as f32,
-                omega_spin: s.omega_spin as f32,
-            }
-        })
+        .map(|i| TractionIn::from_state(0, &states[i % states.len()]))
         .collect();
     // Warm-up (also the accuracy sample), then one timed dispatch.
     let out = tcvt::gpu::traction_with(dev, q, &kp, &table, &inputs[..states.len()], rule)?;

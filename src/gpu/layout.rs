@@ -209,6 +209,22 @@ gpu_struct!(TractionIn {
     omega_spin: f32,
 });
 
+impl TractionIn {
+    /// The f32 input of one traction integral of design `design` in `state`.
+    pub fn from_state(design: u32, s: &crate::physics::traction::ContactState) -> TractionIn {
+        TractionIn {
+            design,
+            a: s.a as f32,
+            b: s.b as f32,
+            p0: s.p0 as f32,
+            film: s.film as f32,
+            v_slip: s.v_slip as f32,
+            v_side: s.v_side as f32,
+            omega_spin: s.omega_spin as f32,
+        }
+    }
+}
+
 gpu_struct!(TractionOut {
     fx: f32,
     fy: f32,

@@ -30,8 +30,21 @@ pub struct OperatingPoint {
     pub beta: f64,
     /// Input disk speed ω_E [rad/s], > 0.
     pub input_speed: f64,
-    /// Torque into one cavity T [N·m], ≥ 0.
+    /// Torque into one cavity T [N·m]; negative: reverse power flow (the output disk driving).
     pub input_torque: f64,
+}
+
+impl OperatingPoint {
+    /// A point of an aligned roller (α = β = 0) at tilt `theta` [rad].
+    pub fn aligned(theta: f64, input_speed: f64, input_torque: f64) -> OperatingPoint {
+        OperatingPoint {
+            theta,
+            alpha: 0.0,
+            beta: 0.0,
+            input_speed,
+            input_torque,
+        }
+    }
 }
 
 /// Outcome of a cavity solve.
