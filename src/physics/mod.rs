@@ -7,6 +7,7 @@
 //! | [`lubricant`] | Eqs. 18-20: τ_L, Roelands viscosity, Hamrock-Dowson film |
 //! | [`kinematics`] | Eqs. 14-16: slip, side-slip, spin |
 //! | [`traction`] | Eq. 17: forces and spin moment, pole-resolving quadrature |
+//! | [`traction_simd`], [`simd_math`] | Eq. 17 over f64 SIMD lanes (AVX-512/AVX2/portable) |
 //! | [`cam`] | Eqs. 22-23: loading cam (+ preload), bearing loss |
 //! | [`cavity`] | steady state of a cavity: slips from the disk and roller balances |
 //! | [`validity`] | the model's validity limits: hard statuses and soft warnings (docs/validity.md) |
@@ -17,7 +18,9 @@ pub mod contact;
 pub mod geometry;
 pub mod kinematics;
 pub mod lubricant;
+pub mod simd_math;
 pub mod traction;
+pub mod traction_simd;
 pub mod validity;
 
 pub use cavity::{solve, CavityResult, ContactResult, Losses, OperatingPoint, SolverConfig, Status};

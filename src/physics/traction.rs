@@ -209,8 +209,16 @@ pub fn spin_pole_radius(s: &ContactState) -> f64 {
     }
 }
 
-/// Eq. 17: F_S, F_SS and M_S for one contact.
+/// Eq. 17: F_S, F_SS and M_S for one contact. Evaluated over SIMD lanes
+/// ([`super::traction_simd`]: AVX-512 / AVX2 / portable, picked at run time) with the same
+/// rule as [`traction_scalar`], which it matches to rounding; `TCVT_TRACTION=scalar` forces
+/// the scalar reference.
 pub fn traction(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
+    super::traction_simd::traction_dispatch(lub, s, rule)
+}
+
+/// Eq. 17 one node at a time: the reference the SIMD path is tested against.
+pub fn traction_scalar(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
     let (kind, up, vp) = classify(s);
     let t = match kind {
         RuleKind::Rest => return Traction::default(),
@@ -239,11 +247,11 @@ pub const WIDTH_FACTOR: f64 = 1.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EdgeMap {
-    u_star: f64,
-    w: f64,
-    mu: f64,
-    eta: f64,
-    active: bool,
+    pub(crate) u_star: f64,
+    pub(crate) w: f64,
+    pub(crate) mu: f64,
+    pub(crate) eta: f64,
+    pub(crate) active: bool,
 }
 
 impl EdgeMap {
@@ -355,7 +363,7 @@ fn add_ray(
 /// Radius (unit-disk units) of the Newtonian zone around the pole, where |V| → 0:
 /// η(p_pole)|ω| s ρ / (τ_L H) = 1.
 #[inline]
-fn pole_zone_radius(lub: &Lubricant, s: &ContactState, p_pole: f64, speed_per_rho: f64) -> f64 {
+pub(crate) fn pole_zone_radius(lub: &Lubricant, s: &ContactState, p_pole: f64, speed_per_rho: f64) -> f64 {
     let ln_r =
         (limiting_shear_stress(lub, p_pole) * s.film).ln() - ln_viscosity(lub, p_pole) - speed_per_rho.ln();
     ln_r.min(700.0).exp()
