@@ -9,7 +9,10 @@ use tcvt::physics::traction::{traction_scalar, with_pole_at, ContactState, Rule}
 use tcvt::physics::traction_simd::{traction_at, Level};
 
 fn thread_cpu_s() -> f64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     // SAFETY: a valid timespec out-pointer.
     unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
@@ -23,11 +26,17 @@ fn rate(seconds: f64, nodes: usize, mut f: impl FnMut()) -> (f64, f64) {
         f();
         n += nodes;
     }
-    (n as f64 / w0.elapsed().as_secs_f64(), n as f64 / (thread_cpu_s() - c0))
+    (
+        n as f64 / w0.elapsed().as_secs_f64(),
+        n as f64 / (thread_cpu_s() - c0),
+    )
 }
 
 fn main() {
-    let seconds: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(1.0);
+    let seconds: f64 = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1.0);
     let lub = Lubricant::table3();
     let rule = Rule::default();
     let base = ContactState::example();
@@ -52,7 +61,13 @@ fn main() {
                     std::hint::black_box(traction_at(level, &lub, std::hint::black_box(s), &rule));
                 }
             });
-            print!("  {} {:6.1} ({:6.1}) x{:.1}", level.name(), w2 / 1e6, c2 / 1e6, c2 / c);
+            print!(
+                "  {} {:6.1} ({:6.1}) x{:.1}",
+                level.name(),
+                w2 / 1e6,
+                c2 / 1e6,
+                c2 / c
+            );
         }
         println!();
     }

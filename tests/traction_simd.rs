@@ -35,7 +35,11 @@ fn expected_level() -> Level {
 /// Asserts that `traction()` dispatches to the widest SIMD level and that it ran there.
 fn assert_simd_path_taken() -> Level {
     let want = expected_level();
-    assert_eq!(Level::best(), want, "run-time detection disagrees with the CPU flags");
+    assert_eq!(
+        Level::best(),
+        want,
+        "run-time detection disagrees with the CPU flags"
+    );
     assert_eq!(
         dispatch_level(),
         Some(want),
@@ -47,7 +51,11 @@ fn assert_simd_path_taken() -> Level {
     let s = with_pole_at(&ContactState::example(), 0.4, 1.2);
     let t = traction(&Lubricant::table3(), &s, &Rule::new(8, 4));
     assert!(t.fx.is_finite());
-    assert_eq!(calls_on_this_thread(Some(want)), before + 1, "the SIMD path did not run");
+    assert_eq!(
+        calls_on_this_thread(Some(want)),
+        before + 1,
+        "the SIMD path did not run"
+    );
     assert_eq!(calls_on_this_thread(None), scalar_before, "the scalar path ran");
     want
 }
@@ -116,7 +124,11 @@ fn random_state(rng: &mut ChaCha8Rng, kind: RuleKind) -> ContactState {
         RuleKind::Outside => rng.random_range(1.0..2.999),
         _ => 10f64.powf(rng.random_range(0.48..3.0)),
     };
-    with_pole_at(&base, radius, rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+    with_pole_at(
+        &base,
+        radius,
+        rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+    )
 }
 
 #[test]
@@ -130,14 +142,27 @@ fn simd_matches_scalar_on_random_states_in_all_three_cases() {
     for kind in [RuleKind::Inside, RuleKind::Outside, RuleKind::Far] {
         let states: Vec<ContactState> = (0..700).map(|_| random_state(&mut rng, kind)).collect();
         assert!(states.iter().all(|s| classify(s).0 == kind));
+        let mut worst = 0.0f64;
         for (k, rule) in rules.iter().enumerate() {
             let part: Vec<_> = states.iter().skip(k).step_by(2).copied().collect();
             let (e, level, i) = worst_agreement(&lub, &part, rule);
-            assert!(e <= 1e-12, "{kind:?} {level:?} {}x{} state {:?}: {e:.3e}", rule.n_angle, rule.n_radial, part[i]);
+            worst = worst.max(e);
+            assert!(
+                e <= 1e-12,
+                "{kind:?} {level:?} {}x{} state {:?}: {e:.3e}",
+                rule.n_angle,
+                rule.n_radial,
+                part[i]
+            );
         }
         let some: Vec<_> = states.iter().step_by(35).copied().collect();
         let (e, level, i) = worst_agreement(&lub, &some, &Rule::default());
-        assert!(e <= 1e-12, "{kind:?} {level:?} default rule state {:?}: {e:.3e}", some[i]);
+        assert!(
+            e <= 1e-12,
+            "{kind:?} {level:?} default rule state {:?}: {e:.3e}",
+            some[i]
+        );
+        eprintln!("{kind:?}: worst SIMD-vs-scalar {:.2e}", worst.max(e));
     }
 }
 
@@ -176,11 +201,16 @@ fn max_err(f: Func, xs: &[f64], reference: impl Fn(f64) -> f64, measure: fn(f64,
 }
 
 fn linspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64).collect()
+    (0..n)
+        .map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64)
+        .collect()
 }
 
 fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    linspace(lo.log10(), hi.log10(), n).into_iter().map(|e| 10f64.powf(e)).collect()
+    linspace(lo.log10(), hi.log10(), n)
+        .into_iter()
+        .map(|e| 10f64.powf(e))
+        .collect()
 }
 
 /// The argument ranges (docs/model.md, traction section): ln of 1 + p/cp ∈ [1, 30] and of
@@ -203,7 +233,11 @@ fn elementary_functions_within_their_bounds_over_the_integrands_arguments() {
     let mut x = linspace(-4.0 * std::f64::consts::PI, 4.0 * std::f64::consts::PI, n);
     x.extend(linspace(0.0, std::f64::consts::FRAC_PI_2, n / 4));
     // Relative ulps away from the zeros; absolute error everywhere.
-    let away: Vec<f64> = x.iter().copied().filter(|v| v.sin().abs() > 1e-3 && v.cos().abs() > 1e-3).collect();
+    let away: Vec<f64> = x
+        .iter()
+        .copied()
+        .filter(|v| v.sin().abs() > 1e-3 && v.cos().abs() > 1e-3)
+        .collect();
     let e_sin = max_err(Func::Sin, &away, f64::sin, ulps);
     let e_cos = max_err(Func::Cos, &away, f64::cos, ulps);
     let a_sin = max_err(Func::Sin, &x, f64::sin, abs_err);
@@ -220,6 +254,9 @@ fn elementary_functions_within_their_bounds_over_the_integrands_arguments() {
     assert!(e_expm1 <= 2.0, "expm1: {e_expm1} ulps");
     assert!(e_ln <= 2.0, "ln: {e_ln} ulps");
     assert!(e_sin <= 2.0 && e_cos <= 2.0, "sin {e_sin}, cos {e_cos} ulps");
-    assert!(a_sin <= 2.3e-16 && a_cos <= 2.3e-16, "sin {a_sin:e}, cos {a_cos:e} absolute");
+    assert!(
+        a_sin <= 2.3e-16 && a_cos <= 2.3e-16,
+        "sin {a_sin:e}, cos {a_cos:e} absolute"
+    );
     assert!(a_asinh <= 4.5e-16, "asinh: {a_asinh:e} of max(1, asinh x)");
 }

@@ -32,6 +32,10 @@
 //! `tests/traction_simd.rs` over dense samples of the argument ranges the integrand sees;
 //! docs/model.md (traction section) states the figures.
 
+// The kernels' constants are fdlibm's published 20-digit decimals, kept verbatim (each
+// rounds to the intended double).
+#![allow(clippy::excessive_precision)]
+
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// One f64 vector type and its mask type.
@@ -269,7 +273,15 @@ mod x86 {
     pub struct Avx512;
     #[derive(Clone, Copy, Debug)]
     pub struct V8(__m512d);
-    vec_ops!(V8, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_xor_pd, _mm512_set1_pd);
+    vec_ops!(
+        V8,
+        _mm512_add_pd,
+        _mm512_sub_pd,
+        _mm512_mul_pd,
+        _mm512_div_pd,
+        _mm512_xor_pd,
+        _mm512_set1_pd
+    );
 
     impl Lanes for Avx512 {
         const N: usize = 8;
@@ -398,7 +410,15 @@ mod x86 {
     pub struct Avx2;
     #[derive(Clone, Copy, Debug)]
     pub struct V4(__m256d);
-    vec_ops!(V4, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_xor_pd, _mm256_set1_pd);
+    vec_ops!(
+        V4,
+        _mm256_add_pd,
+        _mm256_sub_pd,
+        _mm256_mul_pd,
+        _mm256_div_pd,
+        _mm256_xor_pd,
+        _mm256_set1_pd
+    );
 
     impl Lanes for Avx2 {
         const N: usize = 4;
@@ -562,10 +582,7 @@ pub fn exp_pair<S: Lanes>(x: S::V) -> (S::V, S::V) {
         pe = S::fma(pe, z, S::splat(E[k]));
         po = S::fma(po, z, S::splat(O[k]));
     }
-    (
-        S::fma(r, po, pe) * S::pow2i(n),
-        S::fma(-r, po, pe) * S::pow2i(-n),
-    )
+    (S::fma(r, po, pe) * S::pow2i(n), S::fma(-r, po, pe) * S::pow2i(-n))
 }
 
 /// eˣ − 1 for x ∈ [−60, 709] (clamped outside), full relative accuracy near 0.
@@ -653,7 +670,8 @@ pub fn sin_cos<S: Lanes>(x: S::V) -> (S::V, S::V) {
     let w = S::splat(1.0) - hz;
     let cos_r = w + (((S::splat(1.0) - w) - hz) + z * z * pc);
     // Quadrant q = n mod 4 ∈ {0, 1, 2, 3} (n/4 is exact; rounding n/4 − 3/8 floors it).
-    let q = n - S::splat(4.0) * ((S::fma(n, S::splat(0.25), S::splat(-0.375)) + S::splat(MAGIC)) - S::splat(MAGIC));
+    let q = n - S::splat(4.0)
+        * ((S::fma(n, S::splat(0.25), S::splat(-0.375)) + S::splat(MAGIC)) - S::splat(MAGIC));
     let one = S::eq(q, S::splat(1.0));
     let two = S::eq(q, S::splat(2.0));
     let three = S::eq(q, S::splat(3.0));

@@ -82,7 +82,10 @@ impl Level {
 
     /// The widest level this CPU runs.
     pub fn best() -> Level {
-        Level::ALL.into_iter().find(|l| l.available()).unwrap_or(Level::Portable)
+        Level::ALL
+            .into_iter()
+            .find(|l| l.available())
+            .unwrap_or(Level::Portable)
     }
 }
 
@@ -99,10 +102,16 @@ pub fn dispatch_level() -> Option<Level> {
             "" | "auto" => Some(Level::best()),
             "scalar" => None,
             name => {
-                let l = Level::ALL.into_iter().find(|l| l.name() == name).unwrap_or_else(|| {
-                    panic!("{PATH_ENV}={name}: allowed values are auto, scalar, avx512, avx2, portable")
-                });
-                assert!(l.available(), "{PATH_ENV}={name}: this CPU lacks the instruction set");
+                let l = Level::ALL
+                    .into_iter()
+                    .find(|l| l.name() == name)
+                    .unwrap_or_else(|| {
+                        panic!("{PATH_ENV}={name}: allowed values are auto, scalar, avx512, avx2, portable")
+                    });
+                assert!(
+                    l.available(),
+                    "{PATH_ENV}={name}: this CPU lacks the instruction set"
+                );
                 Some(l)
             }
         }
@@ -485,7 +494,14 @@ fn kernel<S: Lanes>(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction 
 }
 
 #[inline(always)]
-fn inside_rule<S: Lanes>(c: &Consts, lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
+fn inside_rule<S: Lanes>(
+    c: &Consts,
+    lub: &Lubricant,
+    s: &ContactState,
+    rule: &Rule,
+    up: f64,
+    vp: f64,
+) -> Traction {
     let mut acc = Acc::<S>::zero();
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
