@@ -100,15 +100,19 @@ def main():
     assert abs(got - ref) <= 1e-12 * abs(ref), (got, ref)
 
     seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 3.0
-    best = 0.0
+    best, best_cpu = 0.0, 0.0
     for _ in range(5):
         n = 0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         while time.perf_counter() - t0 < seconds / 5:
             integrand()
             n += block
         best = max(best, n / (time.perf_counter() - t0))
-    print(f"numpy {np.__version__}: {best / 1e6:.1f} M evaluations/s on one core (best of 5)")
+        best_cpu = max(best_cpu, n / (time.thread_time() - c0))
+    print(
+        f"numpy {np.__version__}: {best / 1e6:.1f} M evaluations/s on one core, wall "
+        f"({best_cpu / 1e6:.1f} per thread CPU second; best of 5)"
+    )
 
 
 if __name__ == "__main__":
