@@ -1,5 +1,6 @@
 //! Vehicle launch benchmarks on one thread: µs per vehicle step on the cavity map and on the
-//! exact cavity model, and the cost of building one design's map (CPU backend).
+//! exact cavity model, the cost of building one design's map, and a whole WLTC drive cycle
+//! on a ready map (CPU backend).
 //! `cargo bench --bench vehicle`; `tcvt bench` reports the same through
 //! [`tcvt::vehicle::launch::launch_cost`].
 
@@ -89,5 +90,35 @@ fn bench_map_build(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_steps, bench_map_build);
+/// A whole WLTC class 3b (1,800 s at its own 1 s step: 1,801 steps) on a ready map, one
+/// thread, for each placement downstream of the CVT and none (issue 12: ≤ 50 ms).
+fn bench_cycles(c: &mut Criterion) {
+    let pool = one_thread();
+    let solver = Solver::cpu();
+    let wltc = |placement| LaunchCase {
+        profile: Profile::cycle("wltc_3b").expect("a shipped cycle"),
+        dt: 1.0,
+        ..LaunchCase {
+            cavity: CavityModel::Map,
+            ..LaunchCase::paper(placement)
+        }
+    };
+    let mut g = c.benchmark_group("drive_cycle");
+    g.sample_size(10);
+    for placement in [Placement::None, Placement::P3Driveshaft, Placement::P4Wheels] {
+        let k = wltc(placement);
+        let maps = pool.install(|| build_maps(&solver, std::slice::from_ref(&k)).unwrap());
+        g.throughput(Throughput::Elements(1801));
+        g.bench_function(format!("wltc_3b_map_cpu1_{placement}"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    run_launches_on(&solver, std::slice::from_ref(black_box(&k)), maps.clone()).unwrap()
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_steps, bench_map_build, bench_cycles);
 criterion_main!(benches);

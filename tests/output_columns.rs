@@ -17,7 +17,8 @@ use tcvt::sweep::tables::{
 };
 use tcvt::sweep::{default_spec, id_hex, Generated, Placement, PointSpec};
 use tcvt::vehicle::cavity_map::{cavity_map_columns, Line, Node, NodeRow};
-use tcvt::vehicle::launch::{CavityModel, LaunchStatus, StepRecord, StepStatus, TimeSeries};
+use tcvt::vehicle::launch::summary::{CycleResults, Range, Regeneration};
+use tcvt::vehicle::launch::{CavityModel, LaunchStatus, Phase, StepRecord, StepStatus, TimeSeries};
 use tcvt::vehicle::series::{series_columns, write_series};
 use tcvt::vehicle::LaunchSummary;
 
@@ -77,6 +78,13 @@ fn step(d: &mut Distinct) -> StepRecord {
         motor_energy: d.next(),
         wheel_energy: d.next(),
         fuel_mass: d.next(),
+        phase: Phase::Overrun,
+        engine_on: false,
+        battery_power: d.next(),
+        loss_battery: d.next(),
+        regen_power: d.next(),
+        soc: d.next(),
+        battery_energy: d.next(),
         cavity_status: Status::GrossSlip,
         step_status: StepStatus::UnmetDemand,
         iterations: d.count() as u32,
@@ -192,6 +200,29 @@ fn launch_summary(d: &mut Distinct) -> LaunchSummary {
         max_engine_power_w: d.next(),
         cavity_solves: d.count() as u64,
         map_solves: d.count() as u64,
+        cycle: CycleResults {
+            distance_km: d.next(),
+            fuel_l_per_100km: Some(d.next()),
+            co2_g_per_km: Some(d.next()),
+            delta_soc: d.next(),
+            soc_initial: d.next(),
+            soc_final: d.next(),
+            soc_range: Range {
+                min: d.next(),
+                max: d.next(),
+            },
+            battery_energy_out_j: d.next(),
+            battery_energy_in_j: d.next(),
+            battery_loss_j: d.next(),
+            regen_energy_j: d.next(),
+            brake_energy_j: d.next(),
+            regeneration: Regeneration::Motor,
+            standstill_time_s: d.next(),
+            overrun_time_s: d.next(),
+            engine_off_time_s: d.next(),
+            gross_slip_time_s: d.next(),
+            idle_fuel_g: d.next(),
+        },
     }
 }
 
@@ -455,7 +486,9 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
     let ran = launch_summary(&mut d);
     let launches = tcvt::sweep::spec::LAUNCHES;
     assert_eq!(launches.len(), 2, "one launch ran, the other is rejected");
-    let cells = [LaunchCell::Ran(&ran), LaunchCell::Rejected("motor_never_runs")];
+    let cycles = tcvt::sweep::spec::CYCLES;
+    let mut cells = vec![LaunchCell::Ran(&ran), LaunchCell::Rejected("motor_never_runs")];
+    cells.extend(cycles.iter().map(|_| LaunchCell::NotRequested));
     let got = write_one(design_columns(), |w| push_design_row(w, &g, &s, &cells));
 
     let mut want = BTreeMap::new();
@@ -502,6 +535,9 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
     let (l_ran, l_rejected) = (launches[0], launches[1]);
     want.insert(format!("{l_ran}_status"), json!("trace_miss"));
     want.insert(format!("{l_rejected}_status"), json!("motor_never_runs"));
+    for c in cycles {
+        want.insert(format!("{c}_status"), json!("not_requested"));
+    }
     for name in got.keys() {
         if let Some(field) = name.strip_prefix(&format!("{l_ran}_")) {
             if field != "status" {
@@ -511,9 +547,11 @@ fn design_columns_hold_their_field_summary_and_launch_value() {
                 want.insert(name.clone(), v.clone());
             }
         }
-        if let Some(field) = name.strip_prefix(&format!("{l_rejected}_")) {
-            if field != "status" {
-                want.insert(name.clone(), Value::Null);
+        for l in std::iter::once(&l_rejected).chain(cycles) {
+            if let Some(field) = name.strip_prefix(&format!("{l}_")) {
+                if field != "status" {
+                    want.insert(name.clone(), Value::Null);
+                }
             }
         }
     }

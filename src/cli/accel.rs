@@ -27,8 +27,9 @@ pub struct AccelArgs {
     #[arg(long, default_value = "none")]
     pub placement: String,
     /// Speed profile: `paper` (0 → 27.8 m/s in 25 s), `full-load` (time to 100 km/h),
-    /// `cycle:NAME` (a standard drive cycle: wltc_3b, udds, hwfet, us06; 1 Hz; the launch
-    /// model has no friction brakes, regeneration or standstill logic yet), or `csv:FILE` (columns time_s [s]
+    /// `cycle:NAME` (a standard drive cycle: wltc_3b, udds, hwfet, us06; 1 Hz; standstill,
+    /// friction brakes and regeneration downstream of the CVT, battery state of charge,
+    /// fuel in L/100 km and CO2 in g/km in the summary), or `csv:FILE` (columns time_s [s]
     /// and speed_mps [m/s] or speed_kmh [km/h], or FASTSim's cycSecs, cycMps).
     #[arg(long, default_value = "paper")]
     pub profile: String,
@@ -265,6 +266,36 @@ fn print_summary(s: &tcvt::vehicle::LaunchSummary, halving: Option<&tcvt::vehicl
         s.cavity_model, s.cavity_solves, s.map_solves
     );
     println!("energy balance residual {:.3e} J", s.energy_residual_j);
+    let c = &s.cycle;
+    println!(
+        "fuel economy            {} L/100 km, CO2 {} g/km over {:.3} km (gasoline {} kg/L, EPA {} g CO2/US gal)",
+        opt(c.fuel_l_per_100km, "").trim_end(),
+        opt(c.co2_g_per_km, "").trim_end(),
+        c.distance_km,
+        tcvt::vehicle::launch::summary::GASOLINE_DENSITY_KG_PER_L,
+        tcvt::vehicle::launch::summary::CO2_G_PER_US_GALLON
+    );
+    println!(
+        "battery                 ΔSOC {:+.4} ({:.4} → {:.4}, range {:.4}..{:.4}), out {:.1} kJ, stored {:.1} kJ, loss {:.1} kJ",
+        c.delta_soc,
+        c.soc_initial,
+        c.soc_final,
+        c.soc_range.min,
+        c.soc_range.max,
+        c.battery_energy_out_j * 1e-3,
+        c.battery_energy_in_j * 1e-3,
+        c.battery_loss_j * 1e-3
+    );
+    println!(
+        "braking                 regenerated {:.1} kJ at the motor, friction brakes {:.1} kJ (regeneration: {})",
+        c.regen_energy_j * 1e-3,
+        c.brake_energy_j * 1e-3,
+        c.regeneration.as_str()
+    );
+    println!(
+        "phases                  standstill {:.1} s, overrun {:.1} s, engine off {:.1} s, gross slip {:.1} s, idle fuel {:.2} g",
+        c.standstill_time_s, c.overrun_time_s, c.engine_off_time_s, c.gross_slip_time_s, c.idle_fuel_g
+    );
     if let Some(h) = halving {
         println!(
             "step halving            dt {} → {} s: largest relative change {:.2e}",

@@ -20,7 +20,7 @@ use super::layout::{
 };
 use super::lock::{pid_alive, FolderLock};
 use super::manifest::{success_files, success_name, ChunkManifest, Success};
-use super::spec::{launch_profile, SpecError, SweepSpec, LAUNCHES};
+use super::spec::{is_cycle, launch_profile, runs, SpecError, SweepSpec, CYCLE_DT, LAUNCHES};
 use super::tables::{
     design_columns, launch_columns, map_columns, push_design_row, push_launch_row, push_map_row, summarise,
     vehicle_maps_columns, LaunchCell, VehicleMapRow,
@@ -88,7 +88,7 @@ pub struct RunOptions {
 /// between calls).
 pub const CPU_SLICE_JOBS_PER_THREAD: usize = 128;
 
-/// The launch `launch` (a name of [`LAUNCHES`]) of design `g`: the sweep's vehicle
+/// The launch `launch` (a name of [`LAUNCHES`] or a cycle of [`super::spec::CYCLES`], at [`CYCLE_DT`]) of design `g`: the sweep's vehicle
 /// (`spec.vehicle`) with the design's motor power, maximum speed and λ, its cavity
 /// design, placement, the named profile, the sweep's time step and cavity model. None for an
 /// unknown name.
@@ -105,7 +105,11 @@ pub fn launch_case(spec: &SweepSpec, vehicle: &Vehicle, g: &Generated, launch: &
         design: g.design,
         placement: pt.placement,
         profile: launch_profile(launch)?,
-        dt: spec.launch_dt,
+        dt: if is_cycle(launch) {
+            CYCLE_DT
+        } else {
+            spec.launch_dt
+        },
         cavity: spec.launch_cavity,
     })
 }
@@ -676,8 +680,7 @@ fn write_chunk(
             push_map_row(&mut maps, g, p as u32, ps, res(p));
         }
         let s = summarise((0..plan.points[k].len()).map(res));
-        let lcells: Vec<LaunchCell> = LAUNCHES
-            .iter()
+        let lcells: Vec<LaunchCell> = runs()
             .map(|name| match spec.launches.iter().position(|l| l == name) {
                 None => LaunchCell::NotRequested,
                 Some(li) => match cells[gi * nl + li] {

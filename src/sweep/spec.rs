@@ -15,6 +15,8 @@
 //! motor = { power = 14400.0, max_speed_rpm = 900.0, lambda = 4.0 }  # the vehicle file's names
 //! body.mass = 1200.0                # any scalar field of the vehicle file overrides it
 //! cavity = "map"                    # the launches' cavity model: map (default) | exact
+//! launches = ["paper_25s"]          # paper_25s | full_load_100kmh
+//! cycles = ["wltc_3b", "udds"]      # drive cycles (wltc_3b | udds | hwfet | us06), at 1 s steps
 //! [axes]                            # product of the discrete axes (last varies fastest)
 //! "geometry.cavity_radius" = { linear = [0.035, 0.045], count = 5 }
 //! "geometry.half_cone_angle_deg" = [55.0, 60.0, 65.0]
@@ -141,8 +143,31 @@ impl Default for Powertrain {
 /// `full_load_100kmh` (full load from rest to 100 km/h, at most 60 s).
 pub const LAUNCHES: &[&str] = &["paper_25s", "full_load_100kmh"];
 
-/// The speed profile of a launch name of [`LAUNCHES`].
+/// Drive cycles a sweep may ask for (`[vehicle] cycles`): the traces shipped in
+/// `data/cycles/` ([`crate::vehicle::profile::CYCLES`]). They run as launches (one
+/// `launches` row per step, `{cycle}_*` design columns) at [`CYCLE_DT`].
+pub const CYCLES: &[&str] = &["wltc_3b", "udds", "hwfet", "us06"];
+
+/// Time step of a sweep's drive cycles [s]: the traces' own 1 Hz resolution (the trace is
+/// piecewise linear between its seconds, so a finer step only refines the quasi-static
+/// powertrain between them; `tcvt accel --profile cycle:NAME --dt S` runs any step).
+pub const CYCLE_DT: f64 = 1.0;
+
+/// Every launch and cycle name in the order of the designs table's columns.
+pub fn runs() -> impl Iterator<Item = &'static str> {
+    LAUNCHES.iter().chain(CYCLES).copied()
+}
+
+/// Whether `name` is a drive cycle of [`CYCLES`].
+pub fn is_cycle(name: &str) -> bool {
+    CYCLES.contains(&name)
+}
+
+/// The speed profile of a launch name of [`LAUNCHES`] or a cycle of [`CYCLES`].
 pub fn launch_profile(name: &str) -> Option<crate::vehicle::Profile> {
+    if is_cycle(name) {
+        return crate::vehicle::Profile::cycle(name).ok();
+    }
     LAUNCHES
         .contains(&name)
         .then(|| name.parse::<crate::vehicle::launch::LaunchName>().ok())
@@ -423,7 +448,8 @@ pub struct SweepSpec {
     pub vehicle: Vehicle,
     /// The files named by `base_file` and `[vehicle] file`, with their contents.
     pub inputs: Vec<InputFile>,
-    /// Launch profiles asked for (see [`LAUNCHES`]).
+    /// Launch profiles asked for (see [`LAUNCHES`]), then the drive cycles (`[vehicle]
+    /// cycles`, see [`CYCLES`]): every one runs as a launch.
     pub launches: Vec<String>,
     /// Launch time step [s].
     pub launch_dt: f64,
@@ -1147,7 +1173,7 @@ struct VehiclePart {
 }
 
 const VEHICLE_KEYS: &str =
-    "file, placement, launches, dt [s], cavity (map | exact), motor.power [W], motor.max_speed_rpm [rpm], \
+    "file, placement, launches, cycles, dt [s], cavity (map | exact), motor.power [W], motor.max_speed_rpm [rpm], \
                             motor.lambda [-], or any scalar field of the vehicle file (body.mass, ...)";
 
 /// Phase 3: the vehicle (`file`, then overrides of its fields), placement and launches.
@@ -1168,6 +1194,7 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
     let ls = t.map_or_else(Vec::new, |t| leaves(t, "vehicle", false));
     refuse_twice(ctx, "vehicle", &ls)?;
     let (mut placement, mut launches, mut dt) = (Placement::None, Vec::new(), DEFAULT_LAUNCH_DT);
+    let mut cycles = Vec::new();
     let mut cavity = crate::vehicle::launch::CavityModel::Map;
     let mut overridden = false;
     for l in ls {
@@ -1185,7 +1212,8 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
                 }
                 placement = s[0].parse().expect("a checked placement");
             }
-            "launches" => launches = parse_launches(ctx, &field, l.value)?,
+            "launches" => launches = parse_launches(ctx, &field, l.value, LAUNCHES, "launch")?,
+            "cycles" => cycles = parse_launches(ctx, &field, l.value, CYCLES, "cycle")?,
             "dt" => dt = scalar(ctx, &field, l.value, &LAUNCH_DT)?,
             "cavity" => {
                 cavity =
@@ -1225,6 +1253,7 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
             .validate(&ctx.file)
             .map_err(|e| ctx.whole(format!("vehicle with the [vehicle] overrides: {e}")))?;
     }
+    launches.extend(cycles);
     Ok(VehiclePart {
         powertrain: Powertrain::of(&vehicle, placement),
         vehicle,
@@ -1235,7 +1264,14 @@ fn parse_vehicle(ctx: &Ctx, doc: &DeTable, dir: Option<&Path>) -> Result<Vehicle
     })
 }
 
-fn parse_launches(ctx: &Ctx, field: &str, v: &SV) -> Result<Vec<String>, SpecError> {
+/// A list of distinct names from `allowed` (`[vehicle] launches`, `[vehicle] cycles`).
+fn parse_launches(
+    ctx: &Ctx,
+    field: &str,
+    v: &SV,
+    allowed: &[&str],
+    what: &str,
+) -> Result<Vec<String>, SpecError> {
     let arr = v.get_ref().as_array().ok_or_else(|| {
         ctx.err(
             v.span(),
@@ -1243,7 +1279,7 @@ fn parse_launches(ctx: &Ctx, field: &str, v: &SV) -> Result<Vec<String>, SpecErr
             format!(
                 "wrong type {}: expected a list of strings from {}",
                 type_name(v.get_ref()),
-                LAUNCHES.join(", ")
+                allowed.join(", ")
             ),
         )
     })?;
@@ -1251,14 +1287,14 @@ fn parse_launches(ctx: &Ctx, field: &str, v: &SV) -> Result<Vec<String>, SpecErr
     for x in arr.iter() {
         match x.get_ref().as_str() {
             Some(s) if launches.iter().any(|l| l == s) => {
-                return Err(ctx.err(x.span(), field, format!("launch {s:?} is listed twice")))
+                return Err(ctx.err(x.span(), field, format!("{what} {s:?} is listed twice")))
             }
-            Some(s) if LAUNCHES.contains(&s) => launches.push(s.to_string()),
+            Some(s) if allowed.contains(&s) => launches.push(s.to_string()),
             _ => {
                 return Err(ctx.err(
                     x.span(),
                     field,
-                    format!("unknown launch: allowed values are {}", LAUNCHES.join(", ")),
+                    format!("unknown {what}: allowed values are {}", allowed.join(", ")),
                 ))
             }
         }

@@ -9,12 +9,13 @@
 //! - `vehicle_maps`: one row per node of each cavity map the launches ran on
 //!   ([`VehicleMapRow`]): the cavity, then the map module's [`map_node_columns`].
 //!
-//! Launch summary columns of `designs` exist for every launch of [`LAUNCHES`] whether
-//! requested or not (one schema for every sweep); `{launch}_status` says which apply and
-//! the values are null where they do not (never NaN as a marker).
+//! Launch summary columns of `designs` exist for every launch of [`super::spec::LAUNCHES`] and every
+//! drive cycle of [`super::spec::CYCLES`] whether requested or not (one schema for every
+//! sweep); `{launch}_status` says which apply and the values are null where they do not
+//! (never NaN as a marker).
 
 use super::generate::{id_hex, Generated, PointSpec};
-use super::spec::LAUNCHES;
+use super::spec::runs;
 use crate::design::RANGES;
 use crate::output::{Column, Rows, Table, TableWriter};
 use crate::physics::{CavityResult, Status};
@@ -37,7 +38,7 @@ pub struct Designs;
 pub struct DesignRow<'a> {
     pub design: &'a Generated,
     pub summary: &'a Summary,
-    /// One cell per entry of [`LAUNCHES`], in its order.
+    /// One cell per launch and cycle of [`runs`], in its order.
     pub launches: &'a [LaunchCell<'a>],
 }
 
@@ -186,7 +187,7 @@ pub fn design_columns() -> &'static Table<Designs> {
                 |r: &DesignRow| r.summary.value(r.summary.film_min),
             ),
         ]);
-        for (i, l) in LAUNCHES.iter().enumerate() {
+        for (i, l) in runs().enumerate() {
             c.push(Column::str(
                 format!("{l}_status"),
                 "",
@@ -204,7 +205,7 @@ pub fn design_columns() -> &'static Table<Designs> {
     })
 }
 
-/// The summary columns of launch `l`, the `i`-th of [`LAUNCHES`]: `{l}_{metric}`, null
+/// The summary columns of launch `l`, the `i`-th of [`runs`]: `{l}_{metric}`, null
 /// unless the launch ran.
 fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
     // Saturating count.
@@ -309,10 +310,61 @@ fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
             |s| Some(s.trace_miss_distance_fraction),
         ),
         count("steps_behind", "steps behind the trace", |s| s.steps_behind),
+        value("distance_km", "km", "distance driven", |s| {
+            Some(s.cycle.distance_km)
+        }),
+        value(
+            "fuel_l_per_100km",
+            "L/100km",
+            "fuel per distance at 0.745 kg/L gasoline (null: no distance)",
+            |s| s.cycle.fuel_l_per_100km,
+        ),
+        value(
+            "co2_g_per_km",
+            "g/km",
+            "CO2 per distance at the EPA's 8,887 g per US gallon (null: no distance)",
+            |s| s.cycle.co2_g_per_km,
+        ),
+        value(
+            "delta_soc",
+            "-",
+            "change of the battery's state of charge (reported next to the fuel, never converted)",
+            |s| Some(s.cycle.delta_soc),
+        ),
+        value(
+            "battery_energy_out_j",
+            "J",
+            "battery internal energy discharged",
+            |s| Some(s.cycle.battery_energy_out_j),
+        ),
+        value(
+            "battery_energy_in_j",
+            "J",
+            "battery internal energy stored by regeneration",
+            |s| Some(s.cycle.battery_energy_in_j),
+        ),
+        value(
+            "regen_energy_j",
+            "J",
+            "mechanical energy the motor regenerated (p1/p2: 0, no reverse flow yet)",
+            |s| Some(s.cycle.regen_energy_j),
+        ),
+        value(
+            "brake_energy_j",
+            "J",
+            "energy the friction brakes dissipated",
+            |s| Some(s.cycle.brake_energy_j),
+        ),
+        value(
+            "gross_slip_time_s",
+            "s",
+            "time the cavity was in gross (mass) slip",
+            |s| Some(s.cycle.gross_slip_time_s),
+        ),
     ]
 }
 
-/// What a design's row says about one launch of [`LAUNCHES`].
+/// What a design's row says about one launch or cycle of [`runs`].
 #[derive(Debug, Clone, Copy)]
 pub enum LaunchCell<'a> {
     NotRequested,
@@ -388,7 +440,7 @@ pub fn launch_columns() -> &'static Table<Launches> {
             Column::str(
                 "launch",
                 "",
-                "launch name: paper_25s, full_load_100kmh",
+                "launch name: paper_25s, full_load_100kmh, or a drive cycle: wltc_3b, udds, hwfet, us06",
                 |r: &LaunchRow| Cow::Borrowed(r.launch),
             ),
         ];
@@ -736,9 +788,9 @@ pub fn summarise<'a>(results: impl IntoIterator<Item = &'a CavityResult>) -> Sum
     s
 }
 
-/// Append one designs row; `launches` holds one cell per entry of [`LAUNCHES`].
+/// Append one designs row; `launches` holds one cell per entry of [`runs`].
 pub fn push_design_row(w: &mut TableWriter<Designs>, g: &Generated, s: &Summary, launches: &[LaunchCell]) {
-    debug_assert_eq!(launches.len(), LAUNCHES.len());
+    debug_assert_eq!(launches.len(), runs().count());
     w.push(&DesignRow {
         design: g,
         summary: s,

@@ -29,6 +29,11 @@ pub struct EngineData {
     pub fuel_map_torque: Vec<f64>,
     /// Fuel rate [g/s], one row per speed, one column per torque.
     pub fuel_map_g_per_s: Vec<Vec<f64>>,
+    /// Stop-start: the engine is off (no fuel) while the vehicle stands still, instead of
+    /// idling; it restarts at idle speed when the vehicle moves off (the starter's spin-up is
+    /// not in the energy books). Optional, default false.
+    #[serde(default)]
+    pub stop_start: bool,
 }
 
 /// Linear interpolation in an increasing table, clamped at the ends.

@@ -17,6 +17,7 @@
 //! The default vehicle is `data/vehicle.toml` (Table 2, Eq. 24 constants, the paper's motor,
 //! a documented gasoline engine), embedded in the binary; copy it to make your own.
 
+pub mod battery;
 pub mod cavity_map;
 pub mod control;
 pub mod driveline;
@@ -91,6 +92,9 @@ pub struct Vehicle {
     pub driveline: driveline::Driveline,
     pub motor: motor::Motor,
     pub engine: engine::EngineData,
+    /// The traction battery (`[battery]`, optional: every field has a documented default).
+    #[serde(default)]
+    pub battery: battery::Battery,
 }
 
 impl Default for Vehicle {
@@ -252,6 +256,42 @@ pub const RANGES: &[Field<Vehicle>] = &[
         Bounds::closed(1.0, 1e6),
         "ratio control's largest change of the engine-speed target"
     ),
+    real!(
+        battery.capacity,
+        "J",
+        Bounds::closed(1e3, 1e10),
+        "1 kJ (a supercapacitor bank) to 10 GJ (a 2.8 MWh truck pack); default 5.4 MJ = 1.5 kWh, a full hybrid's pack"
+    ),
+    real!(
+        battery.charge_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "motor, inverter and cells charging: 0.85-0.97 in hybrids; below 0.5 it is a heater; default 0.95"
+    ),
+    real!(
+        battery.discharge_efficiency,
+        "-",
+        Bounds::closed(0.5, 1.0),
+        "cells, inverter and motor driving: 0.85-0.97 in hybrids; below 0.5 it is a heater; default 0.95"
+    ),
+    real!(
+        battery.soc_min,
+        "-",
+        Bounds::closed(0.0, 1.0),
+        "a fraction of the capacity; hybrids keep 0.2-0.4 in reserve; default 0.3 (below soc_max: cross-field rule)"
+    ),
+    real!(
+        battery.soc_max,
+        "-",
+        Bounds::closed(0.0, 1.0),
+        "a fraction of the capacity; hybrids stop charging at 0.7-0.9; default 0.8"
+    ),
+    real!(
+        battery.soc_initial,
+        "-",
+        Bounds::closed(0.0, 1.0),
+        "state of charge at the start, within [soc_min, soc_max] (cross-field rule); default 0.6"
+    ),
 ];
 
 impl Config for Vehicle {
@@ -278,6 +318,25 @@ impl Config for Vehicle {
                 format!(
                     "(engine.idle_speed_rpm = {}, 20000] rpm",
                     fmt_num(e.idle_speed_rpm)
+                ),
+            ));
+        }
+        let b = &self.battery;
+        if b.soc_max <= b.soc_min {
+            return Err(at.out_of(
+                "battery.soc_max",
+                b.soc_max,
+                format!("(battery.soc_min = {}, 1]", fmt_num(b.soc_min)),
+            ));
+        }
+        if b.soc_initial < b.soc_min || b.soc_initial > b.soc_max {
+            return Err(at.out_of(
+                "battery.soc_initial",
+                b.soc_initial,
+                format!(
+                    "[battery.soc_min = {}, battery.soc_max = {}]",
+                    fmt_num(b.soc_min),
+                    fmt_num(b.soc_max)
                 ),
             ));
         }

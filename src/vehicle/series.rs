@@ -154,7 +154,7 @@ pub fn step_columns() -> Vec<Column<Series>> {
         num("loss_differential", "W", "differential loss", |r| {
             r.loss_differential
         }),
-        num("loss_brake", "W", "brake loss", |r| r.loss_brake),
+        num("loss_brake", "W", "friction brake power", |r| r.loss_brake),
         num(
             "inertia_power_engine",
             "W",
@@ -175,6 +175,44 @@ pub fn step_columns() -> Vec<Column<Series>> {
             r.wheel_energy
         }),
         num("fuel_mass", "g", "cumulative fuel", |r| r.fuel_mass),
+        num(
+            "battery_power",
+            "W",
+            "battery internal power, discharge positive (0 without a motor)",
+            |r| r.battery_power,
+        ),
+        num(
+            "loss_battery",
+            "W",
+            "battery (motor, inverter, cells) loss: battery_power - motor_power",
+            |r| r.loss_battery,
+        ),
+        num(
+            "regen_power",
+            "W",
+            "mechanical power the motor regenerates (brake power: loss_brake)",
+            |r| r.regen_power,
+        ),
+        num("soc", "-", "battery state of charge", |r| r.soc),
+        num(
+            "battery_energy",
+            "J",
+            "cumulative battery internal energy out ((SOC_0 - SOC) x capacity)",
+            |r| r.battery_energy,
+        ),
+        Column::str(
+            "phase",
+            "",
+            "drive, standstill (clutch open, brakes hold, engine idles or is off), overrun \
+             (braking demand: clutch open, regeneration downstream of the CVT, friction brakes)",
+            |r: &StepRecord| r.phase.as_str().into(),
+        ),
+        Column::bool(
+            "engine_on",
+            "",
+            "the engine runs (false: off by stop-start)",
+            |r: &StepRecord| r.engine_on,
+        ),
         Column::str("cavity_status", "", "cavity solve status", |r: &StepRecord| {
             r.cavity_status.as_str().into()
         }),

@@ -36,10 +36,11 @@ pub mod step;
 pub mod summary;
 pub mod trace;
 
-pub use step::{StepRecord, StepStatus, TimeSeries};
+pub use step::{Phase, StepRecord, StepStatus, TimeSeries};
 pub use summary::{compare_halving, summarize, LaunchStatus, LaunchSummary, LimitedRun, Range, StepHalving};
 pub use trace::{TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS};
 
+use super::battery::{BatteryState, PowerLimits};
 use super::cavity_map::{CavityMap, MapRequest};
 use super::control::ratio_limits;
 use super::motor::{rad_s_to_rpm, Placement};
@@ -47,7 +48,7 @@ use super::profile::Profile;
 use super::{Vehicle, VehicleError};
 use crate::batch::{Job, Solver};
 use crate::design::Design;
-use plan::{absorb, plan_query, wheel_side, Fixed, Mode, Plan};
+use plan::{absorb, declutch, plan_query, wheel_side, Fixed, Mode, Plan};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use trace::TraceState;
@@ -224,6 +225,9 @@ struct CaseRun {
     series: TimeSeries,
     solves: u64,
     map: Option<Arc<CavityMap>>,
+    battery: BatteryState,
+    /// The engine ran in the last step (false: off by stop-start).
+    engine_was_on: bool,
 }
 
 impl CaseRun {
@@ -240,6 +244,8 @@ impl CaseRun {
             series: TimeSeries::default(),
             solves: 0,
             map,
+            battery: BatteryState::start(&case.vehicle.battery),
+            engine_was_on: true,
         }
     }
 
@@ -252,12 +258,24 @@ impl CaseRun {
         p.v = dm.v;
         p.a = dm.a;
         p.v_trace = dm.v_trace;
+        p.a_trace = dm.a_trace;
         p.begin(if case.profile.is_prescribed() {
             Mode::Demand
         } else {
             Mode::FullLoad
         });
+        p.limits = if case.placement == Placement::None {
+            PowerLimits::NONE
+        } else {
+            self.battery.limits(&case.vehicle.battery, case.dt)
+        };
         wheel_side(case, &self.fixed, p);
+        // Stop-start: an engine that was off restarts at idle (the starter's spin-up is not
+        // in the books).
+        let engine_on = !(p.phase == Phase::Standstill && case.vehicle.engine.stop_start);
+        if engine_on && !self.engine_was_on {
+            self.w_eng_prev = self.fixed.w_idle;
+        }
     }
 
     /// Iterate the step on the map (no solver call).
@@ -308,7 +326,11 @@ impl CaseRun {
     }
 
     /// Append a closed step and advance the speed along (or behind) the trace.
-    fn commit(&mut self, case: &LaunchCase, rec: StepRecord) {
+    fn commit(&mut self, case: &LaunchCase, mut rec: StepRecord) {
+        rec.soc = self
+            .battery
+            .advance(&case.vehicle.battery, rec.battery_power, case.dt);
+        self.engine_was_on = rec.engine_on;
         self.w_eng_prev = rec.engine_speed;
         let p = &mut self.plan;
         let limited = p.mode != Mode::Demand && case.profile.is_prescribed();
@@ -345,6 +367,12 @@ fn iterate(
 ) -> Result<(), VehicleError> {
     let mut pending = Vec::with_capacity(which.len());
     for &i in which {
+        let r = &mut runs[i];
+        if r.plan.phase != Phase::Drive {
+            // The clutch is open: no cavity solve, no map look-up.
+            declutch(&cases[i], &r.fixed, &mut r.plan, r.w_eng_prev);
+            continue;
+        }
         match runs[i].map.clone() {
             Some(map) => runs[i].iterate_on_map(&cases[i], &map, ITERATION_RTOL),
             None => pending.push(i),

@@ -6,8 +6,10 @@
 //! estimates into an operating point, the model answers it (a batch solve, or the map), and
 //! [`absorb`] updates the estimates and says whether the step has converged.
 
+use super::step::Phase;
 use super::LaunchCase;
 use crate::physics::{CavityResult, OperatingPoint, Status};
+use crate::vehicle::battery::PowerLimits;
 use crate::vehicle::control::{ideal_ratio, ratio_limits};
 use crate::vehicle::driveline::Stage;
 use crate::vehicle::engine::OperatingLine;
@@ -75,9 +77,18 @@ impl Fixed {
 }
 
 /// The per-step iteration state of one case.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub(super) struct Plan {
     pub mode: Mode,
+    /// Driving, standing still or overrunning (braking with the clutch open).
+    pub phase: Phase,
+    /// What the battery allows the motor this step (mechanical power at its shaft).
+    pub limits: PowerLimits,
+    /// Regenerative torques of a p3 / p4 motor in an overrun step [N·m] (≤ 0; 0 otherwise).
+    pub regen3: f64,
+    pub regen4: f64,
+    /// The engine runs (false: stopped by stop-start at standstill).
+    pub engine_on: bool,
     pub time: f64,
     /// Speed and acceleration of this step [m/s, m/s²] (the demand's, or the achieved speed
     /// and the forward acceleration).
@@ -85,6 +96,8 @@ pub(super) struct Plan {
     pub a: f64,
     /// The trace's speed at this time [m/s].
     pub v_trace: f64,
+    /// The trace's own acceleration at this time [m/s²].
+    pub a_trace: f64,
     // wheel side
     pub w6: f64,
     pub w8: f64,
@@ -178,11 +191,43 @@ impl Plan {
     /// The estimates a launch starts from.
     pub fn initial(fx: &Fixed) -> Plan {
         Plan {
+            mode: Mode::Demand,
+            phase: Phase::Drive,
+            limits: PowerLimits::NONE,
+            regen3: 0.0,
+            regen4: 0.0,
+            engine_on: true,
+            time: 0.0,
+            v: 0.0,
+            a: 0.0,
+            v_trace: 0.0,
+            a_trace: 0.0,
+            w6: 0.0,
+            w8: 0.0,
+            dw6: 0.0,
+            t9_req: 0.0,
+            t_brake: 0.0,
+            t8_req: 0.0,
+            t6_req: 0.0,
+            locked: false,
+            w5: 0.0,
+            w_eng: 0.0,
+            theta: 0.0,
+            clamped: false,
+            rho_target: 0.0,
+            t4_req: 0.0,
+            t_c: 0.0,
             cr_est: 0.0,
             rho_lim_est: fx.rho_min,
             eff_est: 0.93,
+            p_est: 0.0,
+            p_down: 0.0,
             chain_eff_est: 0.85,
-            ..Default::default()
+            iterations: 0,
+            converged: false,
+            last: CavityResult::default(),
+            solved: false,
+            broyden: None,
         }
     }
 
@@ -197,10 +242,33 @@ impl Plan {
     }
 }
 
-/// The motor's available torque at shaft speed `w` where it sits at `p`, else 0.
-pub(super) fn motor_avail(case: &LaunchCase, p: Placement, w: f64) -> f64 {
+/// A motor torque `t` at shaft speed `w` capped to the battery's power `cap` [W].
+fn battery_capped(t: f64, cap: f64, w: f64) -> f64 {
+    if cap <= 0.0 {
+        0.0
+    } else if w.abs() > 0.0 {
+        t.min(cap / w.abs())
+    } else {
+        t
+    }
+}
+
+/// The motor's available torque at shaft speed `w` where it sits at `p` (within what the
+/// battery lets it draw, `lim.assist`), else 0.
+pub(super) fn motor_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
     if case.placement == p {
-        case.vehicle.motor.available_torque(w)
+        battery_capped(case.vehicle.motor.available_torque(w), lim.assist, w)
+    } else {
+        0.0
+    }
+}
+
+/// The largest braking torque [N·m, ≥ 0] the motor can regenerate at shaft speed `w` where it
+/// sits at `p` (its torque limit, the same as driving, within what the battery can take,
+/// `lim.regen`), else 0.
+fn regen_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
+    if case.placement == p {
+        battery_capped(case.vehicle.motor.available_torque(w), lim.regen, w)
     } else {
         0.0
     }
@@ -215,21 +283,45 @@ pub(super) fn wheel_side(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
     p.w6 = p.w8 / d.differential_ratio;
     let dw9 = p.a / b.tire_radius;
     p.dw6 = dw9 / d.differential_ratio;
+    p.regen3 = 0.0;
+    p.regen4 = 0.0;
+    p.phase = Phase::Drive;
+    p.engine_on = true;
     if p.mode == Mode::Demand {
+        // At rest on a trace at rest the brakes hold the car: no torque, no work (rolling
+        // resistance and grade do no work at zero speed).
+        if case.profile.is_prescribed() && p.v <= 0.0 && p.a <= 0.0 {
+            p.phase = Phase::Standstill;
+            p.a = 0.0;
+            p.dw6 = 0.0;
+            p.t9_req = 0.0;
+            overrun(case, fx, p);
+            return;
+        }
         p.t9_req = wheel_torque(b, &veh.road, p.v, p.a);
         // Eq. 25 (erratum): the brakes cover a negative demand, including the driveshaft
         // inertia reflected to the wheels.
         let reflected = d.driveshaft_inertia * d.differential_efficiency * dw9
             / (d.differential_ratio * d.differential_ratio);
+        if case.profile.is_prescribed() && p.t9_req + reflected < 0.0 && p.a_trace <= 0.0 {
+            // A braking demand of a trace that decelerates (or holds its speed downhill): the
+            // clutch opens, a motor downstream of the CVT regenerates, the friction brakes
+            // take the rest (docs/model.md, Drive cycles). A step that brakes only to fall
+            // back onto an accelerating trace (it ran ahead after a limited step) keeps the
+            // launch's Eq. 25 brake with the clutch engaged.
+            p.phase = Phase::Overrun;
+            overrun(case, fx, p);
+            return;
+        }
         p.t_brake = (-(p.t9_req + reflected)).max(0.0);
         p.t8_req = p.t9_req + p.t_brake;
-        let tm4 = motor_avail(case, Placement::P4Wheels, p.w8).min(p.t8_req.max(0.0));
+        let tm4 = motor_avail(case, p.limits, Placement::P4Wheels, p.w8).min(p.t8_req.max(0.0));
         let t7 = fx.diff.backward(p.t8_req - tm4);
         p.t6_req = fx.shaft.backward(t7 + d.driveshaft_inertia * p.dw6);
         // The engine's operating point for this step comes from the power its share asks for
         // downstream of the cavity, over the chain efficiency of the previous step (kept out of
         // the cavity iteration, so the iteration only matches θ and torque).
-        let tm3 = motor_avail(case, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
+        let tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
         p.p_down = ((p.t6_req - tm3).max(0.0) + d.clutch_dissipation * p.w6) * p.w6;
         p.p_est = p.p_down / p.chain_eff_est;
     } else if !case.profile.is_prescribed() {
@@ -238,6 +330,59 @@ pub(super) fn wheel_side(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
         p.t8_req = 0.0;
         p.t6_req = 0.0;
     }
+}
+
+/// The wheel side of a standstill or overrun step (clutch open, the engine's share zero): a
+/// motor downstream of the CVT regenerates what it can of the braking demand (p3 on the
+/// driveshaft, as far as the wheels then need no brake; p4 on the wheel shaft up to what is
+/// left), within its torque limit and what the battery takes; the friction brakes (Eq. 25)
+/// cover the rest. A motor upstream of the CVT (p1, p2) cannot regenerate until the cavity
+/// model has reverse power flow: friction brakes only.
+fn overrun(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
+    let d = &case.vehicle.driveline;
+    p.t6_req = 0.0;
+    p.p_down = 0.0;
+    p.p_est = 0.0;
+    // The most the driveshaft may absorb with the brakes off: T_9 = t9_req exactly.
+    let t7_min = fx.diff.backward(p.t9_req);
+    let t6_min = fx.shaft.backward(t7_min + d.driveshaft_inertia * p.dw6);
+    let r3 = regen_avail(case, p.limits, Placement::P3Driveshaft, p.w6).min((-t6_min).max(0.0));
+    p.regen3 = -r3;
+    let t7 = fx.shaft.forward(p.regen3) - d.driveshaft_inertia * p.dw6;
+    let t8d = fx.diff.forward(t7);
+    let r4 = regen_avail(case, p.limits, Placement::P4Wheels, p.w8).min((t8d - p.t9_req).max(0.0));
+    p.regen4 = -r4;
+    p.t8_req = t8d + p.regen4;
+    p.t_brake = (p.t8_req - p.t9_req).max(0.0);
+}
+
+/// The clutch open (a standstill or overrun step): the cavity carries nothing and is not
+/// asked (its status `no_load`), the tilt rests at the reduction limit, ready to drive off;
+/// the engine idles, its speed falling to idle at the ratio control's rate limit, or is off
+/// with stop-start at standstill.
+pub(super) fn declutch(case: &LaunchCase, fx: &Fixed, p: &mut Plan, w_eng_prev: f64) {
+    let e = &case.vehicle.engine;
+    p.engine_on = !(p.phase == Phase::Standstill && e.stop_start);
+    p.w_eng = if p.engine_on {
+        let dw_max = rpm_to_rad_s(e.speed_rate_limit_rpm_per_s) * case.dt;
+        (w_eng_prev - dw_max).max(fx.w_idle)
+    } else {
+        0.0
+    };
+    p.locked = false;
+    p.theta = fx.theta_lim;
+    p.clamped = true;
+    p.rho_target = p.rho_lim_est;
+    p.w5 = case.vehicle.driveline.rt_adq() * p.rho_lim_est * p.w_eng;
+    p.t4_req = 0.0;
+    p.t_c = 0.0;
+    p.last = CavityResult {
+        status: Status::NoLoad,
+        ..CavityResult::default()
+    };
+    p.solved = false;
+    p.converged = true;
+    p.iterations = 0;
 }
 
 /// Plan the next cavity query of a case from its current estimates. `theta_for` turns an
@@ -301,12 +446,12 @@ pub(super) fn plan_query(
         let e = &veh.engine;
         let dw = (p.w_eng - w_eng_prev) / dt;
         let t_eng = e.full_load_torque_at(p.w_eng);
-        let tm1 = motor_avail(case, Placement::P1Engine, p.w_eng);
+        let tm1 = motor_avail(case, p.limits, Placement::P1Engine, p.w_eng);
         let t2 = t_eng + tm1 - e.inertia * dw;
-        let tm2 = motor_avail(case, Placement::P2CvtInput, w_in);
+        let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w_in);
         p.t_c = (fx.ired.forward(t2) + tm2) / fx.nc;
     } else {
-        let tm3 = motor_avail(case, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
+        let tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
         let t6c = p.t6_req - tm3;
         let t5 = t6c + d.clutch_dissipation * p.w5;
         p.t4_req = fx.ored.backward(t5);

@@ -20,6 +20,34 @@ use crate::vehicle::motor::Placement;
 use crate::vehicle::road::road_load;
 use serde::Serialize;
 
+/// What the powertrain does in a step (docs/model.md, Drive cycles).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// The engine (and motor) drive the wheels through the closed or slipping clutch.
+    #[default]
+    Drive,
+    /// The trace is at rest: the clutch is open, the brakes hold the car, the engine idles
+    /// (or is off with stop-start); the cavity is not asked (`no_load`).
+    Standstill,
+    /// A braking demand at the wheels: the clutch is open, a motor downstream of the CVT
+    /// (p3, p4) regenerates within its limits and the battery's, the friction brakes take
+    /// the rest; the engine idles; the cavity is not asked (`no_load`).
+    Overrun,
+}
+
+impl Phase {
+    pub const ALL: [Phase; 3] = [Phase::Drive, Phase::Standstill, Phase::Overrun];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Phase::Drive => "drive",
+            Phase::Standstill => "standstill",
+            Phase::Overrun => "overrun",
+        }
+    }
+}
+
 /// What limited a step, besides the cavity's own status.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -122,6 +150,20 @@ pub struct StepRecord {
     pub motor_energy: f64,
     pub wheel_energy: f64,
     pub fuel_mass: f64,
+    /// Drive, standstill or overrun.
+    pub phase: Phase,
+    /// The engine runs (false: off by stop-start).
+    pub engine_on: bool,
+    /// Battery internal power [W] (discharge positive; 0 without a motor) and its loss
+    /// P_b − P_motor [W] (≥ 0).
+    pub battery_power: f64,
+    pub loss_battery: f64,
+    /// Mechanical power the motor regenerates [W] (≥ 0).
+    pub regen_power: f64,
+    /// Battery state of charge [-] (trapezoid rule, within its window).
+    pub soc: f64,
+    /// Cumulative battery internal energy out [J] (= (SOC_0 − SOC) · capacity).
+    pub battery_energy: f64,
     pub cavity_status: Status,
     pub step_status: StepStatus,
     /// Cavity solves (exact model) or map evaluations (map model) in this step.
@@ -145,6 +187,13 @@ impl StepRecord {
                 + self.loss_brake
                 + self.inertia_power_engine
                 + self.inertia_power_driveshaft)
+    }
+
+    /// Engine + battery − (wheels + every loss, the battery's included, + inertia powers)
+    /// [W]: the same books with the battery's stored power in place of the motor's
+    /// mechanical power; zero to round-off.
+    pub fn power_residual_electric(&self) -> f64 {
+        self.power_residual() + self.battery_power - self.motor_power - self.loss_battery
     }
 
     /// The largest power in the balance [W] (scale for the residual).
@@ -230,8 +279,8 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
     let w3 = veh.driveline.input_reduction_ratio * w2;
     if p.mode == Mode::FullLoad {
         let t_eng = e.full_load_torque_at(w2);
-        let tm1 = motor_avail(case, Placement::P1Engine, w2);
-        let tm2 = motor_avail(case, Placement::P2CvtInput, w3);
+        let tm1 = motor_avail(case, p.limits, Placement::P1Engine, w2);
+        let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w3);
         let t2 = t_eng + tm1 - e.inertia * dw_eng;
         return Upstream {
             w2,
@@ -244,12 +293,18 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
             needed: f64::INFINITY,
         };
     }
-    // The engine covers what the cavity takes, after the motor's share.
-    let need2 = cav.t3.max(0.0);
-    let tm2 = motor_avail(case, Placement::P2CvtInput, w3).min(need2);
+    // The engine covers what the cavity takes, after the motor's share (with the clutch open
+    // the motor upstream of the CVT idles: nothing to drive, no reverse flow to regenerate).
+    let drive = p.phase == Phase::Drive;
+    let need2 = if drive { cav.t3.max(0.0) } else { 0.0 };
+    let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w3).min(need2);
     let t2 = fx.ired.backward(cav.t3 - tm2);
-    let need1 = (t2 + e.inertia * dw_eng).max(0.0);
-    let tm1 = motor_avail(case, Placement::P1Engine, w2).min(need1);
+    let need1 = if drive {
+        (t2 + e.inertia * dw_eng).max(0.0)
+    } else {
+        0.0
+    };
+    let tm1 = motor_avail(case, p.limits, Placement::P1Engine, w2).min(need1);
     Upstream {
         w2,
         w3,
@@ -271,15 +326,29 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
     let (b, d) = (&veh.body, &veh.driveline);
     let t5 = fx.ored.forward(cav.t4);
     let w6 = p.w6;
-    let t6c = t5 - d.clutch_dissipation * cav.w5;
+    // An open clutch (standstill, overrun) carries nothing and drags nothing.
+    let drive = p.phase == Phase::Drive;
+    let t6c = if drive {
+        t5 - d.clutch_dissipation * cav.w5
+    } else {
+        0.0
+    };
     if p.mode == Mode::Demand {
-        let need3 = (p.t6_req - t6c).max(0.0);
-        let tm3 = motor_avail(case, Placement::P3Driveshaft, w6).min(need3);
+        let need3 = if drive { (p.t6_req - t6c).max(0.0) } else { 0.0 };
+        let tm3 = if drive {
+            motor_avail(case, p.limits, Placement::P3Driveshaft, w6).min(need3)
+        } else {
+            p.regen3
+        };
         let t6 = t6c + tm3;
         let t7 = fx.shaft.forward(t6) - d.driveshaft_inertia * p.dw6;
         let t8d = fx.diff.forward(t7);
-        let need4 = (p.t8_req - t8d).max(0.0);
-        let tm4 = motor_avail(case, Placement::P4Wheels, p.w8).min(need4);
+        let need4 = if drive { (p.t8_req - t8d).max(0.0) } else { 0.0 };
+        let tm4 = if drive {
+            motor_avail(case, p.limits, Placement::P4Wheels, p.w8).min(need4)
+        } else {
+            p.regen4
+        };
         let t8 = t8d + tm4;
         return Downstream {
             a: p.a,
@@ -303,10 +372,10 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
     // Forward: the motor at its available torque, the acceleration from Eq. 28 with the
     // driveshaft and wheel inertias, through the differential in whichever direction the
     // power flows (ε on forward flow, 1/ε on reverse flow: Stage).
-    let tm3 = motor_avail(case, Placement::P3Driveshaft, w6);
+    let tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, w6);
     let t6 = t6c + tm3;
     let x = fx.shaft.forward(t6);
-    let tm4 = motor_avail(case, Placement::P4Wheels, p.w8);
+    let tm4 = motor_avail(case, p.limits, Placement::P4Wheels, p.w8);
     let (rw, rtd, it) = (b.tire_radius, d.differential_ratio, d.driveshaft_inertia);
     let load = rw * road_load(b, &veh.road, p.v);
     // T_8d = g·T_7 with g = ε/RT_d (T_7 ≥ 0) or 1/(ε RT_d) (T_7 < 0), T_7 = x − I_T a/(r_w RT_d):
@@ -394,7 +463,14 @@ pub(super) fn close_step(
         cr: p.last.cr,
         cvt_efficiency: p.last.efficiency,
         cavity_torque: p.t_c,
-        clutch_slip: if w5 > 0.0 { 1.0 - w6 / w5 } else { 0.0 },
+        // An open clutch slips fully.
+        clutch_slip: if p.phase != Phase::Drive {
+            1.0
+        } else if w5 > 0.0 {
+            1.0 - w6 / w5
+        } else {
+            0.0
+        },
         engine_speed: w2,
         engine_torque: up.t_eng,
         engine_power: up.t_eng * w2,
@@ -408,7 +484,13 @@ pub(super) fn close_step(
             && needed.is_finite()
             && needed > 0.0
             && tm >= needed * (1.0 - 1e-12),
-        fuel_rate: e.fuel_rate(w2, up.t_eng),
+        fuel_rate: if p.engine_on {
+            e.fuel_rate(w2, up.t_eng)
+        } else {
+            0.0
+        },
+        phase: p.phase,
+        engine_on: p.engine_on,
         brake_torque: if p.mode == Mode::Demand { p.t_brake } else { 0.0 },
         wheel_power: dn.t9 * w8,
         wheel_torque_deficit: if case.profile.is_prescribed() {
@@ -421,6 +503,11 @@ pub(super) fn close_step(
         ..Default::default()
     };
     book_losses(&mut rec, case, &up, &dn, &cav, dw_eng);
+    if case.placement != Placement::None {
+        rec.battery_power = veh.battery.internal_power(rec.motor_power);
+        rec.loss_battery = rec.battery_power - rec.motor_power;
+    }
+    rec.regen_power = (-rec.motor_power).max(0.0);
     rec.step_status = step_status(case, p, &rec, iteration_tol);
     // Cumulative energies (trapezoid rule).
     if let Some(prev) = prev {
@@ -429,6 +516,7 @@ pub(super) fn close_step(
         rec.motor_energy = prev.motor_energy + tr(prev.motor_power, rec.motor_power);
         rec.wheel_energy = prev.wheel_energy + tr(prev.wheel_power, rec.wheel_power);
         rec.fuel_mass = prev.fuel_mass + tr(prev.fuel_rate, rec.fuel_rate);
+        rec.battery_energy = prev.battery_energy + tr(prev.battery_power, rec.battery_power);
     }
     rec
 }

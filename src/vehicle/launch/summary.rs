@@ -1,7 +1,7 @@
 //! The summary of a launch (the paper's figures of merit, energies, statuses, the trace miss)
 //! and the change of the summary when the time step is halved.
 
-use super::step::{StepRecord, StepStatus, TimeSeries};
+use super::step::{Phase, StepRecord, StepStatus, TimeSeries};
 use super::trace::{trace_miss, TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS};
 use super::{CavityModel, LaunchCase};
 use crate::physics::Status;
@@ -9,6 +9,90 @@ use crate::units::{kmh_to_m_s, m_s_to_kmh, rad_s_to_rpm};
 use crate::vehicle::motor::Placement;
 use crate::vehicle::profile::KMH_100;
 use serde::Serialize;
+
+/// Density of gasoline [kg/L] that turns fuel mass into volume: 745 kg/m³, inside EN 228's
+/// 720-775 kg/m³ at 15 °C and the value usually taken for E5/E10 pump gasoline (the engine's
+/// fuel map is in g/s of gasoline).
+pub const GASOLINE_DENSITY_KG_PER_L: f64 = 0.745;
+/// Litres in a US gallon (exact: 231 in³).
+pub const LITRES_PER_US_GALLON: f64 = 3.785_411_784;
+/// CO2 from burning gasoline [g per US gallon]: the US EPA's 8,887 g/gal ("Greenhouse Gas
+/// Emissions from a Typical Passenger Vehicle", EPA-420-F-18-008).
+pub const CO2_G_PER_US_GALLON: f64 = 8887.0;
+/// The same per litre [g/L] (8,887 / 3.785411784 = 2,347.7 g/L).
+pub const CO2_G_PER_LITRE: f64 = CO2_G_PER_US_GALLON / LITRES_PER_US_GALLON;
+
+/// How a launch brakes (docs/model.md, Drive cycles).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Regeneration {
+    /// The motor sits downstream of the CVT (p3, p4): it regenerates, within its torque
+    /// limit and what the battery takes; the friction brakes take the rest.
+    Motor,
+    /// The motor sits upstream of the CVT (p1, p2): regenerating through the cavity needs
+    /// reverse power flow, which the cavity model does not have yet; friction brakes only.
+    FrictionOnlyPendingReverseFlow,
+    /// No motor: friction brakes only.
+    NoMotor,
+}
+
+impl Regeneration {
+    pub fn of(p: Placement) -> Regeneration {
+        match p {
+            Placement::P3Driveshaft | Placement::P4Wheels => Regeneration::Motor,
+            Placement::P1Engine | Placement::P2CvtInput => Regeneration::FrictionOnlyPendingReverseFlow,
+            Placement::None => Regeneration::NoMotor,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Regeneration::Motor => "motor",
+            Regeneration::FrictionOnlyPendingReverseFlow => "friction_only_pending_reverse_flow",
+            Regeneration::NoMotor => "no_motor",
+        }
+    }
+}
+
+/// What a launch burns and stores: the drive-cycle figures (any prescribed or full-load
+/// launch has them; they matter for cycles). SI but for the units the names say.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct CycleResults {
+    /// Distance driven [km] (trapezoid rule on the achieved speed).
+    pub distance_km: f64,
+    /// Fuel volume per distance [L/100 km] at [`GASOLINE_DENSITY_KG_PER_L`] (null: no
+    /// distance).
+    pub fuel_l_per_100km: Option<f64>,
+    /// CO2 per distance [g/km] at [`CO2_G_PER_LITRE`] (null: no distance).
+    pub co2_g_per_km: Option<f64>,
+    /// Change of the battery's state of charge over the launch [-], reported next to the
+    /// fuel and never converted into it (negative: the battery was drawn down).
+    pub delta_soc: f64,
+    pub soc_initial: f64,
+    pub soc_final: f64,
+    /// Lowest and highest state of charge over the launch [-].
+    pub soc_range: Range,
+    /// Battery internal energy discharged and stored (regenerated) [J].
+    pub battery_energy_out_j: f64,
+    pub battery_energy_in_j: f64,
+    /// Battery (motor, inverter, cells) losses [J].
+    pub battery_loss_j: f64,
+    /// Mechanical energy the motor regenerated at its shaft [J] and the friction brakes
+    /// dissipated [J].
+    pub regen_energy_j: f64,
+    pub brake_energy_j: f64,
+    /// How the vehicle brakes: motor (p3, p4), friction_only_pending_reverse_flow (p1, p2:
+    /// the cavity model has no reverse power flow yet), no_motor.
+    pub regeneration: Regeneration,
+    /// Time in each phase [s] (steps × dt) and with the engine off (stop-start).
+    pub standstill_time_s: f64,
+    pub overrun_time_s: f64,
+    pub engine_off_time_s: f64,
+    /// Time the cavity was in gross (mass) slip [s] (steps × dt).
+    pub gross_slip_time_s: f64,
+    /// Fuel burnt while the engine idles with the clutch open (standstill and overrun) [g].
+    pub idle_fuel_g: f64,
+}
 
 /// Min and max of a quantity over some steps (None where no step qualifies).
 #[derive(Debug, Clone, Copy, Serialize, PartialEq)]
@@ -134,6 +218,10 @@ pub struct LaunchSummary {
     /// Cavity solves that built the map this launch ran on (shared by every launch on the
     /// same design in the batch; 0 on the exact model).
     pub map_solves: u64,
+    /// Fuel economy, CO2, battery and braking over the launch (docs/model.md, Drive cycles);
+    /// flattened into the summary's JSON.
+    #[serde(flatten)]
+    pub cycle: CycleResults,
 }
 
 impl LaunchSummary {
@@ -271,6 +359,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
     });
     let inertia = integ(&|r| r.inertia_power_engine + r.inertia_power_driveshaft);
     let count = |f: &dyn Fn(&StepRecord) -> bool| s.iter().filter(|r| f(r)).count();
+    let cycle = cycle_results(case, s, &integ);
     let overload = count(&|r| r.step_status == StepStatus::EngineOverload);
     let overspeed = count(&|r| r.step_status == StepStatus::EngineOverspeed);
     let unmet = count(&|r| r.step_status == StepStatus::UnmetDemand);
@@ -307,7 +396,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
         inertia_energy_j: inertia,
         energy_residual_j: last.engine_energy + last.motor_energy - last.wheel_energy - loss - inertia,
         gross_slip_steps: count(&|r| r.cavity_status == Status::GrossSlip),
-        cavity_not_ok_steps: count(&|r| r.cavity_status != Status::Ok),
+        cavity_not_ok_steps: count(&|r| r.phase == Phase::Drive && r.cavity_status != Status::Ok),
         engine_overload_steps: overload,
         engine_overspeed_steps: overspeed,
         unmet_demand_steps: unmet,
@@ -321,6 +410,47 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
         max_engine_power_w: s.iter().map(|r| r.engine_power).fold(0.0, f64::max),
         cavity_solves: solves,
         map_solves,
+        cycle,
+    }
+}
+
+/// The drive-cycle figures of a time series.
+fn cycle_results(
+    case: &LaunchCase,
+    s: &[StepRecord],
+    integ: &dyn Fn(&dyn Fn(&StepRecord) -> f64) -> f64,
+) -> CycleResults {
+    let b = &case.vehicle.battery;
+    let dt = case.dt;
+    let last = s.last().copied().unwrap_or_default();
+    let distance = integ(&|r| r.speed);
+    let litres = last.fuel_mass * 1e-3 / GASOLINE_DENSITY_KG_PER_L;
+    let km = distance * 1e-3;
+    let soc_initial = s.first().map_or(b.soc_initial, |r| r.soc);
+    let soc_final = s.last().map_or(b.soc_initial, |r| r.soc);
+    let time = |f: &dyn Fn(&StepRecord) -> bool| s.iter().filter(|r| f(r)).count() as f64 * dt;
+    CycleResults {
+        distance_km: km,
+        fuel_l_per_100km: (km > 0.0).then(|| 100.0 * litres / km),
+        co2_g_per_km: (km > 0.0).then(|| litres * CO2_G_PER_LITRE / km),
+        delta_soc: soc_final - soc_initial,
+        soc_initial,
+        soc_final,
+        soc_range: range_of(s.iter().map(|r| r.soc)).unwrap_or(Range {
+            min: soc_initial,
+            max: soc_initial,
+        }),
+        battery_energy_out_j: integ(&|r| r.battery_power.max(0.0)),
+        battery_energy_in_j: integ(&|r| (-r.battery_power).max(0.0)),
+        battery_loss_j: integ(&|r| r.loss_battery),
+        regen_energy_j: integ(&|r| r.regen_power),
+        brake_energy_j: integ(&|r| r.loss_brake),
+        regeneration: Regeneration::of(case.placement),
+        standstill_time_s: time(&|r| r.phase == Phase::Standstill),
+        overrun_time_s: time(&|r| r.phase == Phase::Overrun),
+        engine_off_time_s: time(&|r| !r.engine_on),
+        gross_slip_time_s: time(&|r| r.cavity_status == Status::GrossSlip),
+        idle_fuel_g: integ(&|r| if r.phase == Phase::Drive { 0.0 } else { r.fuel_rate }),
     }
 }
 

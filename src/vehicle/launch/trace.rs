@@ -41,6 +41,8 @@ pub(super) struct StepDemand {
     pub a: f64,
     /// The trace's speed at this time [m/s] (the full-load launch: its own speed).
     pub v_trace: f64,
+    /// The trace's own acceleration at this time [m/s²] (0 for the full-load launch).
+    pub a_trace: f64,
 }
 
 impl TraceState {
@@ -58,6 +60,7 @@ impl TraceState {
                 v: self.v,
                 a: 0.0,
                 v_trace: self.v,
+                a_trace: 0.0,
             };
         }
         let (v_tr, a_tr) = profile.speed_accel(t);
@@ -66,6 +69,7 @@ impl TraceState {
                 v: v_tr,
                 a: a_tr,
                 v_trace: v_tr,
+                a_trace: a_tr,
             };
         }
         let (v_next, _) = profile.speed_accel(t + dt);
@@ -73,6 +77,7 @@ impl TraceState {
             v: self.v,
             a: (v_next - self.v) / dt,
             v_trace: v_tr,
+            a_trace: a_tr,
         }
     }
 

@@ -1,0 +1,311 @@
+//! Drive-cycle operation (docs/model.md, Drive cycles): standstill, overrun with regenerative
+//! and friction braking, the battery, fuel and CO2. On a 65 s slice of UDDS (its seconds
+//! 110-175: cruise at 50 km/h, a stop from it, 38 s at rest, a drive-off) on the exact cavity
+//! model at the cycle's own 1 s step: standstill and overrun steps make no cavity solve, so
+//! the slice costs a few hundred solves and the file stays fast in debug. Whole-cycle
+//! figures (map model) are in docs/model.md and `cargo bench --bench vehicle`.
+//!
+//! All cases run in one lockstep batch, once.
+
+use std::sync::OnceLock;
+use tcvt::batch::Solver;
+use tcvt::vehicle::launch::summary::Regeneration;
+use tcvt::vehicle::launch::{CavityModel, LaunchCase, LaunchOutcome, Phase};
+use tcvt::vehicle::{run_launches, Placement, Profile, Vehicle};
+
+/// The slice of UDDS, [FROM_S, FROM_S + SLICE_S], re-timed to start at 0.
+const FROM_S: f64 = 110.0;
+const SLICE_S: f64 = 65.0;
+
+fn udds_slice() -> Profile {
+    let Profile::Table { times, speeds } = Profile::cycle("udds").unwrap() else {
+        panic!("a cycle is a table")
+    };
+    let (times, speeds): (Vec<f64>, Vec<f64>) = times
+        .iter()
+        .zip(&speeds)
+        .filter(|(t, _)| (FROM_S..=FROM_S + SLICE_S).contains(*t))
+        .map(|(t, v)| (t - FROM_S, *v))
+        .unzip();
+    assert_eq!(times.len(), SLICE_S as usize + 1);
+    Profile::Table { times, speeds }
+}
+
+fn case(placement: Placement, vehicle: Vehicle) -> LaunchCase {
+    LaunchCase {
+        vehicle,
+        profile: udds_slice(),
+        dt: 1.0,
+        cavity: CavityModel::Exact,
+        ..LaunchCase::paper(placement)
+    }
+}
+
+/// The cases: none, p3, p4, p2, none with stop-start, p4 with a small battery.
+fn outcomes() -> &'static [LaunchOutcome] {
+    static OUT: OnceLock<Vec<LaunchOutcome>> = OnceLock::new();
+    OUT.get_or_init(|| {
+        let v = Vehicle::default();
+        let mut stop_start = v.clone();
+        stop_start.engine.stop_start = true;
+        let mut small = v.clone();
+        small.battery.capacity = 2.0e5;
+        small.battery.soc_initial = 0.3;
+        let cases = vec![
+            case(Placement::None, v.clone()),
+            case(Placement::P3Driveshaft, v.clone()),
+            case(Placement::P4Wheels, v.clone()),
+            case(Placement::P2CvtInput, v),
+            case(Placement::None, stop_start),
+            case(Placement::P4Wheels, small),
+        ];
+        run_launches(&Solver::cpu(), &cases).unwrap()
+    })
+}
+
+const NONE: usize = 0;
+const P3: usize = 1;
+const P4: usize = 2;
+const P2: usize = 3;
+const STOP_START: usize = 4;
+const SMALL_BATTERY: usize = 5;
+
+/// Eq. 24 and Eq. 28 written out from the vehicle file's constants (not the crate's
+/// functions): the wheel power (ℑ + M a) V + 4 I_w a V / r_w² [W] at speed `v`, acceleration
+/// `a`.
+fn wheel_power_eq24(veh: &Vehicle, v: f64, a: f64) -> f64 {
+    let (b, r) = (&veh.body, &veh.road);
+    let vr = v + r.wind_speed;
+    let grade = r.grade_deg.to_radians();
+    let load = 0.5 * r.air_density * b.frontal_area * b.drag_coefficient * vr * vr.abs()
+        + (grade.sin() + (r.rolling_fr0 + r.rolling_fr1 * v * v) * grade.cos()) * b.mass * r.gravity;
+    (load + b.mass * a) * v + 4.0 * b.wheel_inertia * a * v / (b.tire_radius * b.tire_radius)
+}
+
+#[test]
+fn every_case_follows_the_trace() {
+    for o in outcomes() {
+        let s = &o.summary;
+        assert_eq!(
+            s.steps_behind, 0,
+            "{}: {} steps behind, limited runs {:?}",
+            s.placement, s.steps_behind, s.limited_runs
+        );
+        assert!(s.ok(), "{}: {:?}", s.placement, s.status);
+        assert_eq!(s.duration_s, SLICE_S);
+    }
+}
+
+#[test]
+fn wheel_energy_is_the_integral_of_the_road_load_equation() {
+    let profile = udds_slice();
+    for o in outcomes() {
+        let veh = Vehicle::default();
+        // Trapezoid rule over the steps, at the trace's own speed and acceleration.
+        let p: Vec<f64> = o
+            .series
+            .steps
+            .iter()
+            .map(|r| {
+                let (v, a) = profile.speed_accel(r.time);
+                wheel_power_eq24(&veh, v, a)
+            })
+            .collect();
+        let expected: f64 = p.windows(2).map(|w| 0.5 * (w[0] + w[1]) * 1.0).sum();
+        let got = o.summary.wheel_energy_j;
+        assert!(
+            (got - expected).abs() <= 1e-6 * expected.abs(),
+            "{}: wheel energy {got} J, Eq. 24 integral {expected} J",
+            o.summary.placement
+        );
+    }
+}
+
+#[test]
+fn energy_books_close_every_step() {
+    for o in outcomes() {
+        for r in &o.series.steps {
+            let scale = r.power_scale().max(1.0);
+            assert!(
+                r.power_residual().abs() <= 1e-9 * scale,
+                "{} t {}: mechanical residual {} W of {scale} W ({:?})",
+                o.summary.placement,
+                r.time,
+                r.power_residual(),
+                r.phase
+            );
+            assert!(
+                r.power_residual_electric().abs() <= 1e-9 * scale,
+                "{} t {}: residual with the battery {} W",
+                o.summary.placement,
+                r.time,
+                r.power_residual_electric()
+            );
+            assert!(r.loss_battery >= 0.0 && r.loss_brake >= 0.0);
+        }
+        let s = &o.summary;
+        assert!(s.energy_residual_j.abs() <= 1e-9 * (s.engine_energy_j.abs() + s.motor_energy_j.abs()));
+    }
+}
+
+#[test]
+fn regeneration_is_at_most_the_braking_energy() {
+    let profile = udds_slice();
+    let veh = Vehicle::default();
+    let d = &veh.driveline;
+    // What the wheels and the driveshaft give back while braking, from the trace alone.
+    let available: f64 = {
+        let p: Vec<f64> = (0..=SLICE_S as usize)
+            .map(|k| {
+                let (v, a) = profile.speed_accel(k as f64);
+                let w6 = v / (veh.body.tire_radius * d.differential_ratio);
+                let dw6 = a / (veh.body.tire_radius * d.differential_ratio);
+                let pw = wheel_power_eq24(&veh, v, a) + d.driveshaft_inertia * dw6 * w6;
+                (-pw).max(0.0)
+            })
+            .collect();
+        p.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum()
+    };
+    for k in [P3, P4] {
+        let c = &outcomes()[k].summary.cycle;
+        assert_eq!(c.regeneration, Regeneration::Motor);
+        assert!(c.regen_energy_j > 0.0, "{k}: no regeneration");
+        assert!(
+            c.regen_energy_j <= available,
+            "{k}: regenerated {} J of {available} J braking",
+            c.regen_energy_j
+        );
+        // The battery stores less than the motor regenerates.
+        assert!(c.battery_energy_in_j < c.regen_energy_j && c.battery_energy_in_j > 0.0);
+    }
+}
+
+#[test]
+fn a_p4_vehicle_regenerates_on_udds_and_its_soc_rises_when_braking() {
+    let o = &outcomes()[P4];
+    let c = &o.summary.cycle;
+    assert!(c.regen_energy_j > 20e3, "p4 regenerated {} J", c.regen_energy_j);
+    let s = &o.series.steps;
+    let mut rising = 0;
+    for w in s.windows(2) {
+        if w[1].phase == Phase::Overrun && w[0].phase == Phase::Overrun && w[1].regen_power > 0.0 {
+            assert!(
+                w[1].soc > w[0].soc,
+                "t {}: SOC {} → {}",
+                w[1].time,
+                w[0].soc,
+                w[1].soc
+            );
+            rising += 1;
+        }
+    }
+    assert!(rising > 3, "{rising} regenerating steps");
+    assert!((c.soc_final - s.last().unwrap().soc).abs() == 0.0);
+    // ΔSOC is the battery energy over the capacity.
+    let cap = Vehicle::default().battery.capacity;
+    let e = s.last().unwrap().battery_energy;
+    assert!(
+        (c.delta_soc + e / cap).abs() <= 1e-12,
+        "{} vs {}",
+        c.delta_soc,
+        -e / cap
+    );
+}
+
+#[test]
+fn a_conventional_vehicle_has_no_electric_energy() {
+    let o = &outcomes()[NONE];
+    let c = &o.summary.cycle;
+    assert_eq!(c.delta_soc, 0.0);
+    assert_eq!(c.battery_energy_out_j, 0.0);
+    assert_eq!(c.battery_energy_in_j, 0.0);
+    assert_eq!(c.regen_energy_j, 0.0);
+    assert_eq!(o.summary.motor_energy_j, 0.0);
+    assert_eq!(c.regeneration, Regeneration::NoMotor);
+    assert!(c.brake_energy_j > 0.0);
+    // Fuel, L/100 km and CO2 agree with the documented constants.
+    let l = o.summary.fuel_g * 1e-3 / 0.745;
+    let l100 = c.fuel_l_per_100km.unwrap();
+    assert!((l100 - 100.0 * l / c.distance_km).abs() <= 1e-12 * l100);
+    let co2 = c.co2_g_per_km.unwrap();
+    assert!((co2 - l * 8887.0 / 3.785411784 / c.distance_km).abs() <= 1e-9 * co2);
+    assert!(l100 > 2.0 && l100 < 20.0, "{l100} L/100 km");
+}
+
+#[test]
+fn a_motor_upstream_of_the_cvt_brakes_with_friction_only() {
+    let o = &outcomes()[P2];
+    let c = &o.summary.cycle;
+    assert_eq!(c.regeneration, Regeneration::FrictionOnlyPendingReverseFlow);
+    assert_eq!(c.regen_energy_j, 0.0);
+    assert!(c.brake_energy_j > 0.0);
+    // It still drives: the battery is drawn down.
+    assert!(c.delta_soc < 0.0);
+}
+
+#[test]
+fn standstill_idles_on_the_fuel_map_and_stop_start_burns_less() {
+    let idle = &outcomes()[NONE];
+    let ss = &outcomes()[STOP_START];
+    let veh = Vehicle::default();
+    let idle_rate = veh.engine.fuel_rate(veh.engine.idle_speed(), 0.0);
+    assert!(idle_rate > 0.0);
+    // Steady standstill: the engine at idle speed burning the map's idle fuel; the cavity not
+    // asked; the open clutch carries nothing.
+    let steady: Vec<_> = idle
+        .series
+        .steps
+        .windows(2)
+        .filter(|w| w[0].phase == Phase::Standstill && w[1].phase == Phase::Standstill)
+        .map(|w| w[1])
+        .collect();
+    assert!(steady.len() > 30, "{} standstill steps", steady.len());
+    for r in &steady {
+        assert_eq!(r.engine_speed, veh.engine.idle_speed());
+        assert_eq!(r.fuel_rate, idle_rate);
+        assert_eq!(r.cavity_status.as_str(), "no_load");
+        assert_eq!(r.iterations, 0);
+        assert_eq!(r.torque[4], 0.0);
+    }
+    let b = &ss.summary.cycle;
+    assert!(b.engine_off_time_s > 30.0, "engine off {} s", b.engine_off_time_s);
+    assert!(
+        ss.summary.fuel_g < idle.summary.fuel_g,
+        "stop-start {} g, idling {} g",
+        ss.summary.fuel_g,
+        idle.summary.fuel_g
+    );
+    // The saving is about the idle fuel of the stops.
+    let saved = idle.summary.fuel_g - ss.summary.fuel_g;
+    let stops = b.engine_off_time_s * idle_rate;
+    assert!(
+        (saved - stops).abs() <= 0.15 * stops,
+        "saved {saved} g, idle fuel of the stops {stops} g"
+    );
+}
+
+#[test]
+fn soc_stays_in_its_window_and_assist_stops_at_the_minimum() {
+    let o = &outcomes()[SMALL_BATTERY];
+    let b = Vehicle::default().battery;
+    let mut cut = 0;
+    for r in &o.series.steps {
+        assert!(
+            r.soc >= b.soc_min - 1e-12 && r.soc <= b.soc_max + 1e-12,
+            "t {}: SOC {}",
+            r.time,
+            r.soc
+        );
+        if r.phase == Phase::Drive && r.soc <= b.soc_min + 1e-9 && r.motor_needed_torque > 0.0 {
+            assert!(
+                r.motor_torque < r.motor_needed_torque,
+                "t {}: assist not cut",
+                r.time
+            );
+            cut += 1;
+        }
+    }
+    assert!(cut > 0, "the small battery never reached its minimum");
+    let c = &o.summary.cycle;
+    assert!(c.soc_range.min >= b.soc_min - 1e-12);
+}
