@@ -441,7 +441,13 @@ impl DryRunPlan {
                 } else {
                     sweep::spec::launch_profile(l).map_or(0.0, |p| p.duration())
                 };
-                (secs / spec.launch_dt).floor() + 1.0
+                // Drive cycles run at their traces' own step.
+                let dt = if sweep::spec::is_cycle(l) {
+                    sweep::spec::CYCLE_DT
+                } else {
+                    spec.launch_dt
+                };
+                (secs / dt).floor() + 1.0
             })
             .sum();
         DryRunPlan {
@@ -539,9 +545,10 @@ fn print_estimate(spec: &SweepSpec, solver: &Solver, plan: &DryRunPlan, timing: 
     let launch_solves = plan.launch_solves();
     if !spec.launches.is_empty() {
         println!(
-            "launches     {:?} at dt {} s: {} launches, ≈ {:.0} time steps and ≈ {:.0} cavity solves ({} per step)",
+            "launches     {:?} at dt {} s (drive cycles at {} s): {} launches, ≈ {:.0} time steps and ≈ {:.0} cavity solves ({} per step)",
             spec.launches,
             spec.launch_dt,
+            sweep::spec::CYCLE_DT,
             plan.own_designs * spec.launches.len() as u64,
             plan.own_designs as f64 * plan.launch_steps,
             launch_solves,
