@@ -329,7 +329,12 @@ pub fn run(mut args: SweepArgs) -> Result<()> {
             if spec.launches.is_empty() {
                 String::new()
             } else {
-                format!(" × launches {:?} (dt {} s)", spec.launches, spec.launch_dt)
+                format!(
+                    " × launches {:?} (dt {} s, drive cycles {} s)",
+                    spec.launches,
+                    spec.launch_dt,
+                    sweep::spec::CYCLE_DT
+                )
             },
             solver.backend_name(),
             solver.device_name(),
