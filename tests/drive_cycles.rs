@@ -309,3 +309,29 @@ fn soc_stays_in_its_window_and_assist_stops_at_the_minimum() {
     let c = &o.summary.cycle;
     assert!(c.soc_range.min >= b.soc_min - 1e-12);
 }
+
+#[test]
+fn a_sweep_runs_the_cycles_it_names_and_refuses_unknown_ones() {
+    use tcvt::sweep::SweepSpec;
+    let ok = "[vehicle]\nlaunches = [\"paper_25s\"]\ncycles = [\"wltc_3b\", \"udds\"]\n";
+    let spec = SweepSpec::parse(ok, "c.toml", None).unwrap();
+    assert_eq!(spec.launches, ["paper_25s", "wltc_3b", "udds"]);
+    let g = spec.design(0);
+    let case = tcvt::sweep::runner::launch_case(&spec, &spec.vehicle, &g, "udds").unwrap();
+    assert_eq!(case.dt, tcvt::sweep::spec::CYCLE_DT);
+    assert_eq!(case.profile, Profile::cycle("udds").unwrap());
+    for (text, want) in [
+        ("[vehicle]\ncycles = [\"nedc\"]\n", "unknown cycle"),
+        ("[vehicle]\ncycles = [\"udds\", \"udds\"]\n", "twice"),
+        ("[vehicle]\ncycles = [\"paper_25s\"]\n", "unknown cycle"),
+    ] {
+        let e = SweepSpec::parse(text, "c.toml", None).unwrap_err().to_string();
+        assert!(
+            e.contains("c.toml:2:")
+                && e.contains("vehicle.cycles")
+                && e.contains(want)
+                && (want == "twice" || e.contains("wltc_3b, udds, hwfet, us06")),
+            "{e}"
+        );
+    }
+}
