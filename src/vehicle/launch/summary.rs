@@ -359,7 +359,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
     });
     let inertia = integ(&|r| r.inertia_power_engine + r.inertia_power_driveshaft);
     let count = |f: &dyn Fn(&StepRecord) -> bool| s.iter().filter(|r| f(r)).count();
-    let cycle = cycle_results(case, s, &integ);
+    let cycle = cycle_results(case, s);
     let overload = count(&|r| r.step_status == StepStatus::EngineOverload);
     let overspeed = count(&|r| r.step_status == StepStatus::EngineOverspeed);
     let unmet = count(&|r| r.step_status == StepStatus::UnmetDemand);
@@ -415,13 +415,13 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
 }
 
 /// The drive-cycle figures of a time series.
-fn cycle_results(
-    case: &LaunchCase,
-    s: &[StepRecord],
-    integ: &dyn Fn(&dyn Fn(&StepRecord) -> f64) -> f64,
-) -> CycleResults {
+fn cycle_results(case: &LaunchCase, s: &[StepRecord]) -> CycleResults {
     let b = &case.vehicle.battery;
     let dt = case.dt;
+    // Trapezoid rule over the steps, as the summary's other energies.
+    let integ = |f: &dyn Fn(&StepRecord) -> f64| -> f64 {
+        s.windows(2).map(|w| 0.5 * (f(&w[0]) + f(&w[1])) * dt).sum()
+    };
     let last = s.last().copied().unwrap_or_default();
     let distance = integ(&|r| r.speed);
     let litres = last.fuel_mass * 1e-3 / GASOLINE_DENSITY_KG_PER_L;
