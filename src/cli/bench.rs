@@ -12,7 +12,7 @@
 //! Launches: µs per vehicle step on one thread for the paper's case c (motor on the
 //! driveshaft, 501 steps of 0.05 s) on the cavity map and on the exact model (a cavity solve
 //! per step iteration), and the map's own cost per design (its batch solves, one thread) —
-//! the same figures as `cargo bench --bench vehicle`.
+//! the same figures as `cargo bench --bench vehicle`; and a whole WLTC class 3b on a ready map.
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -22,10 +22,11 @@ use tcvt::batch::{solve_cpu, solve_cpu_serial, Job, Solver};
 use tcvt::design::{Design, Lubricant};
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline, ROOFLINE_TRANSCENDENTALS_PER_ITEM};
+use tcvt::physics::traction_simd;
 use tcvt::physics::traction::{relative_error, traction, traction_reference, ContactState, Rule, Traction};
 use tcvt::physics::{OperatingPoint, SolverConfig, Status};
 use tcvt::vehicle::launch::{launch_cost, CavityModel, LaunchCase, LaunchCost};
-use tcvt::vehicle::Placement;
+use tcvt::vehicle::{Placement, Profile};
 
 /// exp/log-class operations per traction node (see the module doc).
 pub const TRANSCENDENTALS_PER_NODE: f64 = 8.0;
@@ -63,7 +64,7 @@ fn bench_jobs(n: usize) -> Vec<Job> {
 /// One-thread launch costs of the paper's case c (501 steps of 0.05 s) on both cavity
 /// models: the whole launch, so the exact model's figure covers the hand-over and the
 /// engine-alone phase as the map's does.
-fn launch_figures() -> Result<(LaunchCost, LaunchCost)> {
+fn launch_figures() -> Result<(LaunchCost, LaunchCost, LaunchCost)> {
     let case = |cavity: CavityModel| LaunchCase {
         cavity,
         ..LaunchCase::paper(Placement::P3Driveshaft)
@@ -76,7 +77,15 @@ fn launch_figures() -> Result<(LaunchCost, LaunchCost)> {
     pool.install(|| {
         let map = launch_cost(&solver, &case(CavityModel::Map)).context("the map launch")?;
         let exact = launch_cost(&solver, &case(CavityModel::Exact)).context("the exact launch")?;
-        Ok((map, exact))
+        // A whole WLTC class 3b (1,801 steps of 1 s) at p4_wheels on its (ready) map.
+        let wltc = LaunchCase {
+            profile: Profile::cycle("wltc_3b")?,
+            dt: 1.0,
+            cavity: CavityModel::Map,
+            ..LaunchCase::paper(Placement::P4Wheels)
+        };
+        let wltc = launch_cost(&solver, &wltc).context("the WLTC run")?;
+        Ok((map, exact, wltc))
     })
 }
 
@@ -156,9 +165,14 @@ impl States {
     }
 }
 
-/// The CPU path (f64): accuracy of the default rule, integrals/s and solves/s.
+/// The CPU path (f64): accuracy of the default rule, integrals/s, traction nodes/s (the
+/// dispatched SIMD path and the scalar reference, one thread) and solves/s.
 struct CpuFigures {
     integral_rel_error: f64,
+    traction_path: &'static str,
+    nodes_1: f64,
+    nodes_all: f64,
+    scalar_nodes_1: f64,
     integrals_1: f64,
     integrals_all: f64,
     solves_1: f64,
@@ -182,6 +196,9 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             .collect();
         std::hint::black_box(v);
     });
+    let level = traction_simd::dispatch_level();
+    let nodes = |path, all| traction_simd::nodes_per_second(lub, states, rule, path, all, budget);
+    let (nodes_1, nodes_all, scalar_nodes_1) = (nodes(level, false), nodes(level, true), nodes(None, false));
     let solve_jobs = bench_jobs(32);
     let solves_1 = measure(budget, solve_jobs.len(), || {
         std::hint::black_box(solve_cpu_serial(designs, &solve_jobs, cfg));
@@ -192,6 +209,10 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     });
     CpuFigures {
         integral_rel_error,
+        traction_path: level.map_or("scalar", traction_simd::Level::name),
+        nodes_1,
+        nodes_all,
+        scalar_nodes_1,
         integrals_1,
         integrals_all,
         solves_1,
@@ -277,6 +298,7 @@ struct Report {
     gpu: GpuFigures,
     launch_map: LaunchCost,
     launch_exact: LaunchCost,
+    wltc: LaunchCost,
 }
 
 impl Report {
@@ -286,13 +308,14 @@ impl Report {
         let states = States::solve(&designs, &cfg)?;
         let cpu = cpu_figures(&designs, &cfg, &states, args.seconds);
         let gpu = gpu_figures(&designs, &cfg, &states)?;
-        let (launch_map, launch_exact) = launch_figures()?;
+        let (launch_map, launch_exact, wltc) = launch_figures()?;
         Ok(Report {
             rule: cfg.rule,
             cpu,
             gpu,
             launch_map,
             launch_exact,
+            wltc,
         })
     }
 
@@ -308,6 +331,11 @@ impl Report {
             "integral_rel_error": c.integral_rel_error,
             "gpu_integral_rel_error": g.integral_rel_error,
             "integral_error_reference": "traction_reference (1024 x 256), physics::traction::relative_error (|ΔF| / capacity, |ΔM| / (capacity · max(a, b))), as the README and the convergence tests",
+            "traction_path": c.traction_path,
+            "cpu1_nodes_per_s": c.nodes_1,
+            "cpu_all_nodes_per_s": c.nodes_all,
+            "cpu1_scalar_nodes_per_s": c.scalar_nodes_1,
+            "simd_over_scalar_nodes": c.nodes_1 / c.scalar_nodes_1.max(1e-300),
             "cpu1_integrals_per_s": c.integrals_1,
             "cpu_all_integrals_per_s": c.integrals_all,
             "gpu_integrals_per_s": g.integrals,
@@ -328,6 +356,10 @@ impl Report {
             "launch_exact_solves_per_step": lexact.cavity_solves as f64 / lexact.steps.max(1) as f64,
             "map_build_s_per_design": lmap.map_seconds,
             "map_solves_per_design": lmap.map_solves,
+            "wltc_case": "WLTC class 3b, p4_wheels, dt 1 s, on a ready map, CPU 1 thread",
+            "wltc_steps": self.wltc.steps,
+            "wltc_step_seconds": self.wltc.step_seconds,
+            "wltc_us_per_step": self.wltc.us_per_step,
         })
     }
 
@@ -359,6 +391,13 @@ impl Report {
             "gpu".into(),
         );
         row("integrals/s", fmt(cpu1_i), fmt(cpua_i), fmt(g.integrals));
+        row(
+            &format!("nodes/s ({})", c.traction_path),
+            fmt(Some(c.nodes_1)),
+            fmt(Some(c.nodes_all)),
+            "-".into(),
+        );
+        row("nodes/s (scalar)", fmt(Some(c.scalar_nodes_1)), "-".into(), "-".into());
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
         println!(
             "ratios: gpu/cpu_all integrals {}  solves {};  cpu_all/cpu1 solves {}",
@@ -382,6 +421,12 @@ impl Report {
             lexact.cavity_solves as f64 / lexact.steps.max(1) as f64,
             lmap.map_seconds,
             lmap.map_solves
+        );
+        println!(
+            "WLTC class 3b (p4_wheels, dt 1 s, ready map, cpu 1 thread): {:.1} ms ({} steps, {:.1} µs/step)",
+            1e3 * self.wltc.step_seconds,
+            self.wltc.steps,
+            self.wltc.us_per_step
         );
     }
 }
