@@ -17,7 +17,7 @@ pub mod validate;
 
 use crate::design::Design;
 use crate::gpu::{GpuContext, GpuError};
-use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig};
+use crate::physics::{solve, solve_from, CavityResult, OperatingPoint, SlipGuess, SolverConfig};
 pub use gpu::GpuSolver;
 use rayon::prelude::*;
 
@@ -169,6 +169,13 @@ impl Solver {
         }
     }
 
+    /// The same backend with other solver settings (e.g. [`crate::physics::cavity::Search`]'s
+    /// reference search, to count what the old solver took).
+    pub fn with_config(mut self, cfg: SolverConfig) -> Solver {
+        self.cfg = cfg;
+        self
+    }
+
     /// Send batches of fewer than `n` jobs to the CPU path (a GPU solver only).
     pub fn with_gpu_min_batch(mut self, n: usize) -> Solver {
         self.gpu_min_batch = n;
@@ -224,20 +231,64 @@ impl Solver {
     /// Solve every job; results in job order. The design indices are checked here, once,
     /// for either backend.
     pub fn solve(&self, designs: &[Design], jobs: &[Job]) -> Result<Vec<CavityResult>, BatchError> {
-        for (index, j) in jobs.iter().enumerate() {
-            if j.design as usize >= designs.len() {
-                return Err(BatchError::BadDesignIndex {
-                    index,
-                    design: j.design,
-                    designs: designs.len(),
-                });
-            }
-        }
+        check_jobs(designs, jobs)?;
         match (&self.backend, self.kind_for(jobs.len())) {
             (Backend::Gpu(g), BackendKind::Gpu) => Ok(g.solve(designs, jobs, &self.cfg)?),
             _ => Ok(solve_cpu(designs, jobs, &self.cfg)),
         }
     }
+
+    /// Solve every job from a caller's guess (`guesses[i]` for `jobs[i]`, None: cold; a
+    /// shorter slice leaves the rest cold) and return with each result the guess it makes for
+    /// a neighbour ([`solve_from`]). Only the CPU path starts from the guesses: the GPU
+    /// backend solves as [`Solver::solve`] does and returns no guesses.
+    pub fn solve_from(
+        &self,
+        designs: &[Design],
+        jobs: &[Job],
+        guesses: &[Option<SlipGuess>],
+    ) -> Result<Vec<(CavityResult, Option<SlipGuess>)>, BatchError> {
+        check_jobs(designs, jobs)?;
+        match (&self.backend, self.kind_for(jobs.len())) {
+            (Backend::Gpu(g), BackendKind::Gpu) => Ok(g
+                .solve(designs, jobs, &self.cfg)?
+                .into_iter()
+                .map(|r| (r, None))
+                .collect()),
+            _ => Ok(solve_cpu_from(designs, jobs, guesses, &self.cfg)),
+        }
+    }
+
+    /// Solve `jobs` as runs of `chain` consecutive jobs (the last run may be shorter), each
+    /// job of a run warm-started from the solutions before it in the run
+    /// ([`solve_cpu_chains`]): a map line along its torque axis. Results in job order; the
+    /// GPU backend solves as [`Solver::solve`] does.
+    pub fn solve_chains(
+        &self,
+        designs: &[Design],
+        jobs: &[Job],
+        chain: usize,
+    ) -> Result<Vec<CavityResult>, BatchError> {
+        check_jobs(designs, jobs)?;
+        match (&self.backend, self.kind_for(jobs.len())) {
+            (Backend::Gpu(g), BackendKind::Gpu) => Ok(g.solve(designs, jobs, &self.cfg)?),
+            _ => Ok(solve_cpu_chains(designs, jobs, chain, &self.cfg)),
+        }
+    }
+}
+
+/// Every job's design index within the design table.
+fn check_jobs(designs: &[Design], jobs: &[Job]) -> Result<(), BatchError> {
+    for (index, j) in jobs.iter().enumerate() {
+        if j.design as usize >= designs.len() {
+            return Err(BatchError::BadDesignIndex {
+                index,
+                design: j.design,
+                designs: designs.len(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Solve every job on the CPU reference path, in parallel over all rayon threads.
@@ -252,4 +303,92 @@ pub fn solve_cpu_serial(designs: &[Design], jobs: &[Job], cfg: &SolverConfig) ->
     jobs.iter()
         .map(|j| solve(&designs[j.design as usize], &j.point, cfg))
         .collect()
+}
+
+/// [`solve_cpu`] from per-job guesses (`guesses[i]` for `jobs[i]`; missing: cold), each result
+/// with the guess it makes for a neighbour.
+pub fn solve_cpu_from(
+    designs: &[Design],
+    jobs: &[Job],
+    guesses: &[Option<SlipGuess>],
+    cfg: &SolverConfig,
+) -> Vec<(CavityResult, Option<SlipGuess>)> {
+    jobs.par_iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let g = guesses.get(i).copied().flatten();
+            solve_from(&designs[j.design as usize], &j.point, cfg, g.as_ref())
+        })
+        .collect()
+}
+
+/// Solve runs of `chain` consecutive jobs (in parallel over the runs), each job from a guess
+/// predicted by the run's last two converged solutions ([`predict_along_torque`]). A run's
+/// jobs are expected to share a design and to step along one axis (a map line: torque).
+pub fn solve_cpu_chains(
+    designs: &[Design],
+    jobs: &[Job],
+    chain: usize,
+    cfg: &SolverConfig,
+) -> Vec<CavityResult> {
+    jobs.par_chunks(chain.max(1))
+        .flat_map_iter(|run| {
+            let mut last: [Option<(f64, SlipGuess)>; 2] = [None, None];
+            run.iter()
+                .map(|j| {
+                    let t = j.point.input_torque;
+                    let guess = predict_along_torque(&last, t);
+                    let (r, next) = solve_from(&designs[j.design as usize], &j.point, cfg, guess.as_ref());
+                    last = match next {
+                        Some(g) => [last[1], Some((t, g))],
+                        None => [None, None],
+                    };
+                    r
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// A guess at torque `t` from the solutions `last` (older first, each with its torque) of the
+/// same line: the newest one's slips, extrapolated as ln s linear in ln T through the two
+/// when both have them positive (the step limited to a factor of 4), with the relative slopes
+/// scaled as for a constant elasticity (σ ∝ 1/s). None without a solution.
+pub fn predict_along_torque(last: &[Option<(f64, SlipGuess)>; 2], t: f64) -> Option<SlipGuess> {
+    let (t2, g2) = last[1]?;
+    let mut g = g2;
+    if let Some((t1, g1)) = last[0] {
+        let (l1, l2, l) = (t1.ln(), t2.ln(), t.ln());
+        if t1 > 0.0 && t2 > 0.0 && t > 0.0 && (l2 - l1).abs() > 1e-12 {
+            let w = (l - l2) / (l2 - l1);
+            let ext = |s1: f64, s2: f64| {
+                if s1 > 0.0 && s2 > 0.0 {
+                    (w * (s2 / s1).ln()).clamp(-4f64.ln(), 4f64.ln()).exp()
+                } else {
+                    1.0
+                }
+            };
+            let (fi, fo) = (ext(g1.slip_in, g2.slip_in), ext(g1.slip_out, g2.slip_out));
+            g.slip_in *= fi;
+            g.slip_out *= fo;
+            g.rel_slope_in /= fi;
+            g.rel_slope_out /= fo;
+        }
+    }
+    Some(g)
+}
+
+/// Mean traction-integral evaluations per solve over `results` (0 for none): the
+/// `evaluations_per_solve` figure of a point set.
+pub fn evaluations_per_solve(results: &[CavityResult]) -> f64 {
+    if results.is_empty() {
+        return 0.0;
+    }
+    results.iter().map(|r| r.evaluations as f64).sum::<f64>() / results.len() as f64
+}
+
+/// [`evaluations_per_solve`] of `jobs` solved cold on the CPU path (each job on its own,
+/// as [`solve_cpu`] does).
+pub fn mean_evaluations(designs: &[Design], jobs: &[Job], cfg: &SolverConfig) -> f64 {
+    evaluations_per_solve(&solve_cpu(designs, jobs, cfg))
 }

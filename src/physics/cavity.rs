@@ -205,6 +205,8 @@ pub struct SolverConfig {
     /// Relative tolerance on the balances.
     pub rtol: f64,
     pub max_iter: u32,
+    /// How the balances are searched (the default; the bracketed one is the reference).
+    pub search: Search,
 }
 
 impl Default for SolverConfig {
@@ -213,8 +215,22 @@ impl Default for SolverConfig {
             rule: Rule::default(),
             rtol: 1e-11,
             max_iter: 80,
+            search: Search::default(),
         }
     }
+}
+
+/// The 1-D root search of the two balances (docs/model.md "Cavity steady state").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Search {
+    /// From a guess (the caller's, or the built-in ones), secant / inverse quadratic
+    /// interpolation safeguarded by a bracket.
+    #[default]
+    Guided,
+    /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
+    /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
+    /// (tests/solver_equivalence.rs) and the "before" of its evaluation counts.
+    Bracketed,
 }
 
 /// Everything about a contact that does not depend on the slips.
@@ -358,6 +374,281 @@ fn bracket(
     }
 }
 
+/// A first guess for a warm-started solve ([`solve_from`]): the slips of a neighbouring solution
+/// (the next torque node of a map line, the previous launch step or iteration) and, where known,
+/// the relative slopes of its two balances.
+///
+/// `rel_slope_in` = (dT/ds_in)/T at the solution, with T the input torque per roller, and
+/// `rel_slope_out` the same for the roller balance (slope over the driving torque): slopes
+/// relative to the load scale with it, so a neighbour at another torque still predicts the
+/// first step well. NaN (or ≤ 0) means unknown; the solver then assumes T ∝ s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipGuess {
+    pub slip_in: f64,
+    pub slip_out: f64,
+    pub rel_slope_in: f64,
+    pub rel_slope_out: f64,
+}
+
+impl SlipGuess {
+    /// A guess of slips alone (slopes unknown).
+    pub fn slips(slip_in: f64, slip_out: f64) -> SlipGuess {
+        SlipGuess {
+            slip_in,
+            slip_out,
+            rel_slope_in: f64::NAN,
+            rel_slope_out: f64::NAN,
+        }
+    }
+
+    /// The slips of a solved cavity (slopes unknown); None unless it is `ok`.
+    pub fn from_result(r: &CavityResult) -> Option<SlipGuess> {
+        (r.status == Status::Ok).then(|| SlipGuess::slips(r.slip_in, r.slip_out))
+    }
+}
+
+/// Outcome of a 1-D root search: the point evaluated last (its balance value `fx`), the
+/// evaluations it took, whether it met the tolerance and the local slope (a secant through the
+/// two points nearest the root; NaN when unknown).
+#[derive(Debug, Clone, Copy)]
+struct Root {
+    x: f64,
+    evals: u32,
+    converged: bool,
+    slope: f64,
+    /// Set when x was not evaluated: the secant root of the last two evaluations (these two
+    /// points), where the balance's linear interpolant is zero and its estimated error is
+    /// under a tenth of the tolerance (see [`secant_finish`]).
+    between: Option<(f64, f64)>,
+}
+
+/// Root of an increasing `f` on [s_min, s_max] from a guess, derivative-free, safeguarded by a
+/// bracket (docs/model.md "Cavity steady state"):
+///
+/// - the first step is a Newton step with the slope `rel_slope · (f(x0) + offset)` (a slope
+///   relative to the load `f + offset`; with none known, `1/x0`: the load proportional to the
+///   slip), clamped to [s_min, s_max];
+/// - until the root is bracketed, secant extrapolation through the last two points, each step
+///   at most 8× the previous one and never shorter than the previous (doubling when the
+///   secant slope is not positive); reaching s_max with f < 0 is gross slip, s_min with
+///   f ≥ 0 is no root below;
+/// - once bracketed, inverse quadratic interpolation through the last three points (secant
+///   through the last two when IQI is not defined), kept strictly inside the bracket and
+///   nudged a little past the root estimate so that the bracket closes from both sides;
+///   bisection when the bracket did not halve over three steps.
+///
+/// It stops as [`anderson_bjorck`] does: |f| ≤ ftol, or a bracket narrower than
+/// 1e-15 (1 + |x|); `max_iter` evaluations at most after the first.
+#[allow(clippy::too_many_arguments)]
+fn root_from(
+    mut f: impl FnMut(f64) -> f64,
+    guess: f64,
+    rel_slope: f64,
+    offset: f64,
+    s_min: f64,
+    s_max: f64,
+    ftol: f64,
+    max_iter: u32,
+) -> Result<Root, BracketError> {
+    let mut evals = 0u32;
+    let mut eval = |x: f64, evals: &mut u32| {
+        *evals += 1;
+        f(x)
+    };
+    let x0 = guess.clamp(s_min, s_max);
+    let f0 = eval(x0, &mut evals);
+    // The bracket: lo has f < 0, hi has f ≥ 0.
+    let mut lo: Option<(f64, f64)> = None;
+    let mut hi: Option<(f64, f64)> = None;
+    let put = |x: f64, fx: f64, lo: &mut Option<(f64, f64)>, hi: &mut Option<(f64, f64)>| {
+        if fx < 0.0 {
+            *lo = Some((x, fx));
+        } else {
+            *hi = Some((x, fx));
+        }
+    };
+    put(x0, f0, &mut lo, &mut hi);
+    let done = |fx: f64| fx.abs() <= ftol;
+    if done(f0) {
+        return Ok(Root {
+            x: x0,
+            evals,
+            converged: true,
+            slope: f64::NAN,
+            between: None,
+        });
+    }
+    // Recent points, newest last.
+    let mut pts: [(f64, f64); 3] = [(f64::NAN, f64::NAN), (f64::NAN, f64::NAN), (x0, f0)];
+    let push = |pts: &mut [(f64, f64); 3], p: (f64, f64)| {
+        pts[0] = pts[1];
+        pts[1] = pts[2];
+        pts[2] = p;
+    };
+    // First step: Newton with the relative slope.
+    let load = f0 + offset;
+    let sigma = if rel_slope > 0.0 && rel_slope.is_finite() {
+        rel_slope
+    } else if x0 > 0.0 {
+        1.0 / x0
+    } else {
+        f64::NAN
+    };
+    let slope0 = sigma * load;
+    let mut x1 = if slope0 > 0.0 && slope0.is_finite() {
+        x0 - f0 / slope0
+    } else if f0 < 0.0 {
+        x0 + x0.abs().max(1e-4)
+    } else {
+        x0 - x0.abs().max(1e-4)
+    };
+    if !x1.is_finite() {
+        x1 = if f0 < 0.0 { s_max } else { s_min };
+    }
+    let mut x = x1.clamp(s_min, s_max);
+    if x == x0 {
+        x = if f0 < 0.0 { s_max } else { s_min };
+    }
+    let mut last_step = (x - x0).abs();
+    // Step lengths: the last one and the one before (Brent's safeguard).
+    let mut steps = [f64::INFINITY, last_step];
+    for _ in 0..max_iter {
+        let fx = eval(x, &mut evals);
+        put(x, fx, &mut lo, &mut hi);
+        push(&mut pts, (x, fx));
+        let slope = secant_slope(&pts, lo, hi);
+        if done(fx) {
+            return Ok(Root {
+                x,
+                evals,
+                converged: true,
+                slope,
+                between: None,
+            });
+        }
+        if let Some(c) = secant_finish(&pts, ftol, lo, hi) {
+            return Ok(Root {
+                x: c,
+                evals,
+                converged: true,
+                slope,
+                between: Some((pts[1].0, pts[2].0)),
+            });
+        }
+        let next = match (lo, hi) {
+            (Some((a, fa)), Some((b, fb))) => {
+                let w = (b - a).abs();
+                if w <= 1e-15 * (1.0 + x.abs()) {
+                    return Ok(Root {
+                        x,
+                        evals,
+                        converged: true,
+                        slope,
+                        between: None,
+                    });
+                }
+                let (l, h) = (a.min(b), a.max(b));
+                let mut c = interpolate(&pts);
+                if !(c > l && c < h) {
+                    c = (a * fb - b * fa) / (fb - fa);
+                }
+                // Bisect when the interpolation leaves the bracket or does not shrink the
+                // step to under half the one before last.
+                if !(c > l && c < h) || (c - x).abs() >= 0.5 * steps[0] {
+                    c = 0.5 * (l + h);
+                }
+                c
+            }
+            _ => {
+                // Not bracketed: f has one sign at every point so far.
+                let up = fx < 0.0;
+                if (up && x >= s_max) || (!up && x <= s_min) {
+                    return Err(if up {
+                        BracketError::TooHigh
+                    } else {
+                        BracketError::TooLow
+                    });
+                }
+                let (xp, fp) = pts[1];
+                let s = (fx - fp) / (x - xp);
+                let mut step = if s > 0.0 && s.is_finite() {
+                    (-fx / s).abs()
+                } else {
+                    2.0 * last_step
+                };
+                step = step.min(8.0 * last_step).max(1e-15 * (1.0 + x.abs()));
+                last_step = step;
+                if up {
+                    (x + step).min(s_max)
+                } else {
+                    (x - step).max(s_min)
+                }
+            }
+        };
+        steps = [steps[1], (next - x).abs()];
+        x = next;
+    }
+    Ok(Root {
+        x,
+        evals,
+        converged: false,
+        slope: f64::NAN,
+        between: None,
+    })
+}
+
+/// The secant root c of the last two points when the balance there is known without
+/// evaluating it: the linear interpolant through them is zero at c, and its error
+/// |f[x0, x1, x2]·(c − x1)(c − x2)| (the second divided difference of the last three points
+/// standing in for f''/2) is at most a tenth of `ftol`. c must lie inside the bracket, where
+/// there is one. None otherwise.
+fn secant_finish(
+    pts: &[(f64, f64); 3],
+    ftol: f64,
+    lo: Option<(f64, f64)>,
+    hi: Option<(f64, f64)>,
+) -> Option<f64> {
+    let [(x0, f0), (x1, f1), (x2, f2)] = *pts;
+    if !(x0.is_finite() && x1.is_finite()) || x0 == x1 || x1 == x2 || x0 == x2 || f1 == f2 {
+        return None;
+    }
+    let c = x2 - f2 * (x2 - x1) / (f2 - f1);
+    let d2 = ((f2 - f1) / (x2 - x1) - (f1 - f0) / (x1 - x0)) / (x2 - x0);
+    let err = (d2 * (c - x1) * (c - x2)).abs();
+    let inside = match (lo, hi) {
+        (Some((a, _)), Some((b, _))) => c >= a.min(b) && c <= a.max(b),
+        _ => true,
+    };
+    (c.is_finite() && err.is_finite() && err <= 0.1 * ftol && inside).then_some(c)
+}
+
+/// Inverse quadratic interpolation through three points (secant through the last two when the
+/// values are not distinct); NaN when neither is defined.
+fn interpolate(pts: &[(f64, f64); 3]) -> f64 {
+    let [(x0, f0), (x1, f1), (x2, f2)] = *pts;
+    if x0.is_finite() && f0 != f1 && f0 != f2 && f1 != f2 {
+        x0 * f1 * f2 / ((f0 - f1) * (f0 - f2))
+            + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
+            + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1))
+    } else if f1 != f2 && x1.is_finite() {
+        x2 - f2 * (x2 - x1) / (f2 - f1)
+    } else {
+        f64::NAN
+    }
+}
+
+/// The slope of a secant through the last two points (the two nearest the root once it
+/// converges), or through the bracket's ends when those two do not give a positive slope.
+fn secant_slope(pts: &[(f64, f64); 3], lo: Option<(f64, f64)>, hi: Option<(f64, f64)>) -> f64 {
+    let slope = |(a, fa): (f64, f64), (b, fb): (f64, f64)| {
+        let s = (fb - fa) / (b - a);
+        (s > 0.0 && s.is_finite()).then_some(s)
+    };
+    slope(pts[1], pts[2])
+        .or_else(|| lo.zip(hi).and_then(|(l, h)| slope(l, h)))
+        .unwrap_or(f64::NAN)
+}
+
 /// First guess of a speed slip: a typical EHD operating slip.
 const SLIP_GUESS: f64 = 5e-3;
 
@@ -366,8 +657,51 @@ const S_MAX: f64 = 1.0;
 /// Most negative slip considered (the driven body overrunning).
 const S_MIN: f64 = -1.0;
 
-/// Solve one cavity (f64 CPU reference).
+/// Solve one cavity (f64 CPU reference), cold: [`solve_from`] without a guess.
 pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> CavityResult {
+    solve_from(design, op, cfg, None).0
+}
+
+/// Solve one cavity from a caller's guess (a neighbouring solution; None: cold, the same as
+/// [`solve`]). Also returns the guess this solution makes for a neighbour (its slips and the
+/// balances' relative slopes), None unless it converged.
+///
+/// The guess only moves where the root search starts: the answer is the same root to the
+/// solver's tolerance (tests/solver_equivalence.rs).
+pub fn solve_from(
+    design: &Design,
+    op: &OperatingPoint,
+    cfg: &SolverConfig,
+    guess: Option<&SlipGuess>,
+) -> (CavityResult, Option<SlipGuess>) {
+    let method = match cfg.search {
+        Search::Guided => Method::Fast(guess.copied()),
+        Search::Bracketed => Method::Bracketed,
+    };
+    solve_method(design, op, cfg, method)
+}
+
+/// [`solve`] with [`Search::Bracketed`] whatever `cfg.search` says: the solver before the
+/// guided search (issue 9), kept as its reference (tests/solver_equivalence.rs).
+pub fn solve_bracketed(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> CavityResult {
+    solve_method(design, op, cfg, Method::Bracketed).0
+}
+
+/// How the two 1-D balances are solved.
+#[derive(Debug, Clone, Copy)]
+enum Method {
+    /// `bracket` + `anderson_bjorck` from fixed guesses (the reference).
+    Bracketed,
+    /// `root_from`, from a caller's guess or the built-in ones.
+    Fast(Option<SlipGuess>),
+}
+
+fn solve_method(
+    design: &Design,
+    op: &OperatingPoint,
+    cfg: &SolverConfig,
+    method: Method,
+) -> (CavityResult, Option<SlipGuess>) {
     let att = Attitude {
         theta: op.theta,
         alpha: op.alpha,
@@ -375,7 +709,7 @@ pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> Cavity
     };
     let geo = match cavity_geometry(design, att) {
         Ok(g) => g,
-        Err(_) => return CavityResult::with_status(Status::InfeasibleGeometry),
+        Err(_) => return (CavityResult::with_status(Status::InfeasibleGeometry), None),
     };
     let mut res = CavityResult {
         ratio_ideal: geo.ratio_ideal(),
@@ -383,11 +717,75 @@ pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> Cavity
     };
     if op.input_torque <= 0.0 || op.input_speed <= 0.0 {
         res.status = Status::NoLoad;
-        return res;
+        return (res, None);
     }
-    let mut res = solve_with_geometry(design, &geo, op, cfg, res);
+    let (mut res, next) = solve_with_geometry(design, &geo, op, cfg, method, res);
     super::validity::apply(design, &geo, op, &mut res);
-    res
+    (res, next)
+}
+
+/// One balance solved: the root, the evaluations it took, whether it converged and the
+/// balance's slope there (NaN when unknown).
+struct Balance {
+    s: f64,
+    evals: u32,
+    converged: bool,
+    slope: f64,
+    /// The two evaluated slips s is interpolated between (not evaluated at s itself).
+    between: Option<(f64, f64)>,
+}
+
+/// Solve one increasing balance `f` (whose load is `f + offset`) by `method`.
+#[allow(clippy::too_many_arguments)]
+fn balance(
+    mut f: impl FnMut(f64) -> f64,
+    method: Method,
+    guess: f64,
+    rel_slope: f64,
+    offset: f64,
+    ftol: f64,
+    cfg: &SolverConfig,
+) -> Result<Balance, (BracketError, u32)> {
+    match method {
+        Method::Bracketed => {
+            let mut evals = 0;
+            let (lo, hi) = bracket(&mut f, guess, S_MIN, S_MAX, &mut evals).map_err(|e| (e, evals))?;
+            let (s, _, it, converged) = anderson_bjorck(&mut f, lo, hi, ftol, cfg.max_iter);
+            Ok(Balance {
+                s,
+                evals: evals + it,
+                converged,
+                slope: f64::NAN,
+                between: None,
+            })
+        }
+        Method::Fast(_) => {
+            let mut evals = 0;
+            let mut counted = |s: f64| {
+                evals += 1;
+                f(s)
+            };
+            match root_from(
+                &mut counted,
+                guess,
+                rel_slope,
+                offset,
+                S_MIN,
+                S_MAX,
+                ftol,
+                cfg.max_iter,
+            ) {
+                Ok(r) => Ok(Balance {
+                    s: r.x,
+                    evals: r.evals,
+                    converged: r.converged,
+                    slope: r.slope,
+                    between: r.between,
+                }),
+                Err(e) => Err((e, evals)),
+            }
+        }
+    }
 }
 
 fn solve_with_geometry(
@@ -395,8 +793,9 @@ fn solve_with_geometry(
     geo: &CavityGeometry,
     op: &OperatingPoint,
     cfg: &SolverConfig,
+    method: Method,
     mut res: CavityResult,
-) -> CavityResult {
+) -> (CavityResult, Option<SlipGuess>) {
     let r = design.geometry.cavity_radius;
     let nrc = design.rollers_per_cavity as f64;
     let m = &design.material;
@@ -432,29 +831,37 @@ fn solve_with_geometry(
         (st, tr)
     };
     // The last evaluation is kept: the root finder returns the point it evaluated last.
-    let mut last_in = (f64::NAN, None);
+    let mut last_in = Recent::default();
     let mut f_in = |s: f64| {
-        let (st, tr) = input_eval(s);
-        last_in = (s, Some((st, tr)));
+        let (_, tr) = input_eval(s);
+        last_in.push(s, tr);
         y_e * tr.fx + tr.mz * zex - target
     };
-    let (lo, hi) = match bracket(&mut f_in, SLIP_GUESS, S_MIN, S_MAX, &mut evals) {
+    let warm = match method {
+        Method::Fast(g) => g,
+        Method::Bracketed => None,
+    };
+    let (guess_in, sigma_in) = warm.map_or((SLIP_GUESS, f64::NAN), |g| (g.slip_in, g.rel_slope_in));
+    let root_in = match balance(
+        &mut f_in,
+        method,
+        guess_in,
+        sigma_in,
+        target,
+        cfg.rtol * target,
+        cfg,
+    ) {
         Ok(b) => b,
-        Err(e) => {
+        Err((e, n)) => {
             res.status = e.status();
-            res.evaluations = evals;
-            return res;
+            res.evaluations = evals + n;
+            return (res, None);
         }
     };
-    let (s_in, _, it, ok_in) = anderson_bjorck(&mut f_in, lo, hi, cfg.rtol * target, cfg.max_iter);
-    evals += it;
-    let (st_e, tr_e) = match last_in {
-        (s, Some(v)) if s == s_in => v,
-        _ => {
-            evals += 1;
-            input_eval(s_in)
-        }
-    };
+    let (s_in, ok_in) = (root_in.s, root_in.converged);
+    evals += root_in.evals;
+    let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
+    let (st_e, tr_e) = last_in.recall(&root_in, state_e, input_eval, &mut evals);
     let omega_r = roller_speed(geo, omega_e, s_in);
 
     // 2. Roller balance about n.
@@ -465,36 +872,40 @@ fn solve_with_geometry(
         let tr = traction(lub, &st, rule);
         (st, tr)
     };
-    let mut last_out = (f64::NAN, None);
+    let mut last_out = Recent::default();
     let mut g_out = |s: f64| {
-        let (st, tr) = output_eval(s);
-        last_out = (s, Some((st, tr)));
+        let (_, tr) = output_eval(s);
+        last_out.push(s, tr);
         geo.r_r * (tr.fx * cphi_s + tr.fy * sphi_s) + h_over_r * tr.mz - drive
     };
     let scale = geo.r_r * (tr_e.fx.abs() + tr_e.fy.abs()) + h_over_r * tr_e.mz.abs() + t_bl;
-    // Both contacts carry about the same traction: the input slip is the output's best guess.
-    let guess_out = if s_in > 1e-4 && s_in < 0.5 {
-        s_in
-    } else {
-        SLIP_GUESS
+    // Both contacts carry about the same traction: the input slip (and the input balance's
+    // relative slope) is the output's best guess, unless the caller has a better one.
+    let (guess_out, sigma_out) = match warm {
+        Some(g) => (g.slip_out, g.rel_slope_out),
+        None if s_in > 1e-4 && s_in < 0.5 => (s_in, root_in.slope / target),
+        None => (SLIP_GUESS, f64::NAN),
     };
-    let (lo, hi) = match bracket(&mut g_out, guess_out, S_MIN, S_MAX, &mut evals) {
+    let root_out = match balance(
+        &mut g_out,
+        method,
+        guess_out,
+        sigma_out,
+        drive,
+        cfg.rtol * scale,
+        cfg,
+    ) {
         Ok(b) => b,
-        Err(e) => {
+        Err((e, n)) => {
             res.status = e.status();
-            res.evaluations = evals;
-            return res;
+            res.evaluations = evals + n;
+            return (res, None);
         }
     };
-    let (s_out, _, it, ok_out) = anderson_bjorck(&mut g_out, lo, hi, cfg.rtol * scale, cfg.max_iter);
-    evals += it;
-    let (st_s, tr_s) = match last_out {
-        (s, Some(v)) if s == s_out => v,
-        _ => {
-            evals += 1;
-            output_eval(s_out)
-        }
-    };
+    let (s_out, ok_out) = (root_out.s, root_out.converged);
+    evals += root_out.evals;
+    let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
+    let (st_s, tr_s) = last_out.recall(&root_out, state_s, output_eval, &mut evals);
     let omega_s = output_speed(geo, omega_r, s_out);
 
     // Outputs.
@@ -533,7 +944,68 @@ fn solve_with_geometry(
     } else {
         Status::Ok
     };
-    res
+    let next = (ok_in && ok_out).then(|| SlipGuess {
+        slip_in: s_in,
+        slip_out: s_out,
+        rel_slope_in: root_in.slope / target,
+        rel_slope_out: if drive > 0.0 {
+            root_out.slope / drive
+        } else {
+            f64::NAN
+        },
+    });
+    (res, next)
+}
+
+/// The last two traction evaluations of a balance (slip, traction), newest last.
+#[derive(Debug, Clone, Copy)]
+struct Recent([(f64, Traction); 2]);
+
+impl Default for Recent {
+    fn default() -> Self {
+        Recent([(f64::NAN, Traction::default()); 2])
+    }
+}
+
+impl Recent {
+    fn push(&mut self, s: f64, tr: Traction) {
+        self.0 = [self.0[1], (s, tr)];
+    }
+
+    fn get(&self, s: f64) -> Option<Traction> {
+        self.0.iter().rev().find(|(x, _)| *x == s).map(|(_, t)| *t)
+    }
+
+    /// The contact state and traction at a balance's root: the evaluation there, or, where
+    /// the root is a secant finish ([`secant_finish`]), the traction interpolated linearly
+    /// between the two evaluations (the state itself evaluated at the root: it takes no
+    /// integral); a fresh evaluation (counted) where neither is at hand.
+    fn recall(
+        &self,
+        root: &Balance,
+        state: impl Fn(f64) -> ContactState,
+        eval: impl Fn(f64) -> (ContactState, Traction),
+        evals: &mut u32,
+    ) -> (ContactState, Traction) {
+        let s = root.s;
+        if let Some((a, b)) = root.between {
+            if let (Some(ta), Some(tb)) = (self.get(a), self.get(b)) {
+                let w = (s - a) / (b - a);
+                let lerp = |p: f64, q: f64| p + w * (q - p);
+                let tr = Traction {
+                    fx: lerp(ta.fx, tb.fx),
+                    fy: lerp(ta.fy, tb.fy),
+                    mz: lerp(ta.mz, tb.mz),
+                };
+                return (state(s), tr);
+            }
+        }
+        if let Some(tr) = self.get(s) {
+            return (state(s), tr);
+        }
+        *evals += 1;
+        eval(s)
+    }
 }
 
 fn contact_result(

@@ -20,4 +20,7 @@ pub mod lubricant;
 pub mod traction;
 pub mod validity;
 
-pub use cavity::{solve, CavityResult, ContactResult, Losses, OperatingPoint, SolverConfig, Status};
+pub use cavity::{
+    solve, solve_from, CavityResult, ContactResult, Losses, OperatingPoint, Search, SlipGuess, SolverConfig,
+    Status,
+};

@@ -229,6 +229,8 @@ pub struct CavityMap {
     nodes: Vec<Node>,
     herm: Vec<Hermite>,
     solves: u64,
+    /// Traction evaluations of those solves (CPU backend; the GPU reports its own count).
+    evaluations: u64,
 }
 
 /// Per-line boundary search state.
@@ -303,6 +305,7 @@ impl CavityMap {
         let axes: Vec<Axes> = requests.iter().map(Axes::new).collect();
         let n_lines = N_RATIO * N_SPEED;
         let mut solves = vec![0u64; requests.len()];
+        let mut evaluations = vec![0u64; requests.len()];
         let point = |a: &Axes, l: usize, t: f64| OperatingPoint {
             theta: a.theta[l / N_SPEED],
             alpha: 0.0,
@@ -357,9 +360,15 @@ impl CavityMap {
             if jobs.is_empty() {
                 break;
             }
-            let res = solver.solve(&designs, &jobs)?;
+            // Every line of a round has `k` probes, in rising torque: one warm-started chain
+            // per line.
+            let res = solver.solve_chains(&designs, &jobs, k)?;
             let mut at = 0;
             for (m, l, ts) in probes {
+                evaluations[m] += res[at..at + ts.len()]
+                    .iter()
+                    .map(|r| r.evaluations as u64)
+                    .sum::<u64>();
                 let st: Vec<Status> = res[at..at + ts.len()].iter().map(|r| r.status).collect();
                 at += ts.len();
                 narrow(&mut brackets[m][l], &ts, &st, round == 0);
@@ -378,7 +387,8 @@ impl CavityMap {
             }
             solves[m] += (n_lines * N_TORQUE) as u64;
         }
-        let res = solver.solve(&designs, &jobs)?;
+        // Each line's nodes in rising torque: one warm-started chain per line.
+        let res = solver.solve_chains(&designs, &jobs, N_TORQUE)?;
         Ok(requests
             .iter()
             .zip(axes)
@@ -386,12 +396,20 @@ impl CavityMap {
             .enumerate()
             .map(|(m, ((r, a), br))| {
                 let per = n_lines * N_TORQUE;
-                CavityMap::assemble(r, a, &br, &res[m * per..(m + 1) * per], solves[m])
+                let rows = &res[m * per..(m + 1) * per];
+                let evals = evaluations[m] + rows.iter().map(|x| x.evaluations as u64).sum::<u64>();
+                CavityMap::assemble(r, a, &br, rows, (solves[m], evals))
             })
             .collect())
     }
 
-    fn assemble(r: &MapRequest, a: Axes, br: &[Bracket], res: &[CavityResult], solves: u64) -> CavityMap {
+    fn assemble(
+        r: &MapRequest,
+        a: Axes,
+        br: &[Bracket],
+        res: &[CavityResult],
+        (solves, evaluations): (u64, u64),
+    ) -> CavityMap {
         let n_lines = N_RATIO * N_SPEED;
         let mut lines = Vec::with_capacity(n_lines);
         let mut nodes = Vec::with_capacity(n_lines * N_TORQUE);
@@ -446,6 +464,7 @@ impl CavityMap {
             nodes,
             herm,
             solves,
+            evaluations,
         }
     }
 
@@ -467,6 +486,11 @@ impl CavityMap {
     /// Cavity solves that built the map (boundary search and nodes).
     pub fn solves(&self) -> u64 {
         self.solves
+    }
+
+    /// Traction-integral evaluations of [`CavityMap::solves`] (as the backend counts them).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
     }
 
     /// The largest torque into one cavity the map covers [N·m] (beyond it the efficiency

@@ -47,6 +47,7 @@ use super::profile::Profile;
 use super::{Vehicle, VehicleError};
 use crate::batch::{Job, Solver};
 use crate::design::Design;
+use crate::physics::SlipGuess;
 use plan::{absorb, plan_query, wheel_side, Fixed, Mode, Plan};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -212,6 +213,9 @@ pub struct LaunchOutcome {
     /// The cavity map the vehicle ran on (shared by the batch's launches on the same design;
     /// None on the exact model).
     pub map: Option<Arc<CavityMap>>,
+    /// Traction-integral evaluations of the steps' cavity solves (exact model, CPU backend;
+    /// `summary.cavity_solves` counts the solves).
+    pub cavity_evaluations: u64,
 }
 
 struct CaseRun {
@@ -223,6 +227,11 @@ struct CaseRun {
     done: bool,
     series: TimeSeries,
     solves: u64,
+    /// Traction evaluations of those solves (CPU backend; 0 on the GPU).
+    evaluations: u64,
+    /// The latest converged cavity solution: the next solve's first guess (the previous
+    /// iteration of this step, or the previous step).
+    warm: Option<SlipGuess>,
     map: Option<Arc<CavityMap>>,
 }
 
@@ -239,6 +248,8 @@ impl CaseRun {
             done: false,
             series: TimeSeries::default(),
             solves: 0,
+            evaluations: 0,
+            warm: None,
             map,
         }
     }
@@ -355,6 +366,7 @@ fn iterate(
             break;
         }
         let mut jobs = Vec::with_capacity(pending.len());
+        let guesses: Vec<Option<SlipGuess>> = pending.iter().map(|&i| runs[i].warm).collect();
         for &i in &pending {
             let r = &mut runs[i];
             let design = &cases[i].design;
@@ -365,11 +377,15 @@ fn iterate(
                 point: op,
             });
         }
-        let results = solver.solve(designs, &jobs)?;
+        let results = solver.solve_from(designs, &jobs, &guesses)?;
         let mut still = Vec::with_capacity(pending.len());
-        for (&i, res) in pending.iter().zip(results) {
+        for (&i, (res, next)) in pending.iter().zip(results) {
             let r = &mut runs[i];
             r.solves += 1;
+            r.evaluations += res.evaluations as u64;
+            if next.is_some() {
+                r.warm = next;
+            }
             if absorb(&r.fixed, &mut r.plan, res, tol_exact) {
                 r.plan.converged = true;
             } else {
@@ -494,6 +510,7 @@ pub fn run_launches_on(
                 summary: summarize(c, &r.series, r.solves, map_solves),
                 series: r.series,
                 map: r.map,
+                cavity_evaluations: r.evaluations,
             }
         })
         .collect())
@@ -517,8 +534,9 @@ pub struct LaunchCost {
     /// [µs].
     pub step_seconds: f64,
     pub us_per_step: f64,
-    /// Cavity solves during the steps (0 on the map).
+    /// Cavity solves during the steps (0 on the map) and their traction evaluations (CPU).
     pub cavity_solves: u64,
+    pub cavity_evaluations: u64,
     /// Building the map [s] and its cavity solves (0 on the exact model).
     pub map_seconds: f64,
     pub map_solves: u64,
@@ -544,6 +562,7 @@ pub fn launch_cost(solver: &Solver, case: &LaunchCase) -> Result<LaunchCost, Veh
         step_seconds,
         us_per_step: 1e6 * step_seconds / s.steps.max(1) as f64,
         cavity_solves: s.cavity_solves,
+        cavity_evaluations: out[0].cavity_evaluations,
         map_seconds: if case.cavity == CavityModel::Map {
             map_seconds
         } else {

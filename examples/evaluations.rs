@@ -1,0 +1,139 @@
+//! Traction evaluations per cavity solve, guided search (the default) against the bracketed
+//! reference search it replaced (`physics::Search::Bracketed`), on the CPU backend:
+//! `cargo run --release --example evaluations`. Point sets: the built-in default sweep's map
+//! points (its `maps` table), the vehicle cavity maps of its launches, and the paper's three
+//! launches on the exact cavity model (dt 0.05 s, as `tcvt accel --cavity exact`). Prints
+//! one markdown row per set, with the launches' largest summary change between the searches.
+
+use std::time::Instant;
+use tcvt::batch::{evaluations_per_solve, solve_cpu, Job, Solver};
+use tcvt::physics::{OperatingPoint, Search, SolverConfig};
+use tcvt::sweep::default_spec;
+use tcvt::sweep::runner::launch_case;
+use tcvt::vehicle::launch::{build_maps, run_launches, LaunchCase};
+use tcvt::vehicle::Placement;
+
+fn searches() -> [(&'static str, SolverConfig); 2] {
+    [
+        (
+            "bracketed",
+            SolverConfig {
+                search: Search::Bracketed,
+                ..Default::default()
+            },
+        ),
+        ("guided", SolverConfig::default()),
+    ]
+}
+
+fn main() -> anyhow::Result<()> {
+    let spec = default_spec()?;
+    let gens: Vec<_> = (0..spec.total).map(|i| spec.design(i)).collect();
+    println!("| point set | search | solves | evaluations per solve | seconds |");
+    println!("|---|---|---|---|---|");
+
+    // 1. The default sweep's map points (one job per reachable design × point; designs that
+    //    share a cavity share its points, as the sweep's runner does).
+    let mut designs = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut jobs = Vec::new();
+    for g in &gens {
+        if !seen.insert(g.cavity_id) {
+            continue;
+        }
+        designs.push(g.design);
+        for p in spec.points(&g.design) {
+            if let Some(theta) = p.theta {
+                jobs.push(Job {
+                    design: (designs.len() - 1) as u32,
+                    point: OperatingPoint {
+                        theta,
+                        alpha: 0.0,
+                        beta: 0.0,
+                        input_speed: p.input_speed,
+                        input_torque: p.input_torque,
+                    },
+                });
+            }
+        }
+    }
+    for (name, cfg) in searches() {
+        let t = Instant::now();
+        let rows = solve_cpu(&designs, &jobs, &cfg);
+        let s = t.elapsed().as_secs_f64();
+        println!(
+            "| default sweep, map points | {name} | {} | {:.2} | {s:.2} |",
+            rows.len(),
+            evaluations_per_solve(&rows)
+        );
+    }
+
+    // 2. The vehicle cavity maps of the default sweep's launches.
+    let cases: Vec<LaunchCase> = gens
+        .iter()
+        .filter_map(|g| launch_case(&spec, &spec.vehicle, g, "paper_25s"))
+        .collect();
+    for (name, cfg) in searches() {
+        let solver = Solver::cpu().with_config(cfg);
+        let t = Instant::now();
+        let maps = build_maps(&solver, &cases)?;
+        let s = t.elapsed().as_secs_f64();
+        let mut uniq: Vec<&std::sync::Arc<_>> = Vec::new();
+        for m in maps.iter().flatten() {
+            if !uniq.iter().any(|u| std::sync::Arc::ptr_eq(u, m)) {
+                uniq.push(m);
+            }
+        }
+        let solves: u64 = uniq.iter().map(|m| m.solves()).sum();
+        let evals: u64 = uniq.iter().map(|m| m.evaluations()).sum();
+        println!(
+            "| default sweep, {} vehicle cavity maps | {name} | {solves} | {:.2} | {s:.2} |",
+            uniq.len(),
+            evals as f64 / solves.max(1) as f64
+        );
+    }
+
+    // 3. The paper's three launches on the exact model.
+    let paper: Vec<LaunchCase> = [Placement::None, Placement::P4Wheels, Placement::P3Driveshaft]
+        .into_iter()
+        .map(LaunchCase::paper)
+        .collect();
+    let mut summaries = Vec::new();
+    for (name, cfg) in searches() {
+        let solver = Solver::cpu().with_config(cfg);
+        let t = Instant::now();
+        let out = run_launches(&solver, &paper)?;
+        let s = t.elapsed().as_secs_f64();
+        let solves: u64 = out.iter().map(|o| o.summary.cavity_solves).sum();
+        let evals: u64 = out.iter().map(|o| o.cavity_evaluations).sum();
+        println!(
+            "| paper's 3 launches, exact | {name} | {solves} | {:.2} | {s:.2} |",
+            evals as f64 / solves.max(1) as f64
+        );
+        summaries.push(out);
+    }
+    let rel = |a: f64, b: f64| {
+        if a == b {
+            0.0
+        } else {
+            (a - b).abs() / a.abs().max(b.abs())
+        }
+    };
+    for (a, b) in summaries[0].iter().zip(&summaries[1]) {
+        let (a, b) = (&a.summary, &b.summary);
+        println!(
+            "launch: fuel rel. change {:.1e}, engine energy {:.1e}, loss energy {:.1e}, \
+             steps {} / {}, solves {} / {}, status {:?} / {:?}",
+            rel(a.fuel_g, b.fuel_g),
+            rel(a.engine_energy_j, b.engine_energy_j),
+            rel(a.loss_energy_j, b.loss_energy_j),
+            a.steps,
+            b.steps,
+            a.cavity_solves,
+            b.cavity_solves,
+            a.status,
+            b.status
+        );
+    }
+    Ok(())
+}
