@@ -13,8 +13,9 @@ use tcvt::sweep::runner::launch_case;
 use tcvt::vehicle::launch::{build_maps, run_launches, LaunchCase};
 use tcvt::vehicle::Placement;
 
-fn searches() -> [(&'static str, SolverConfig); 2] {
-    [
+fn searches() -> Vec<(&'static str, SolverConfig)> {
+    let guided_only = std::env::args().any(|a| a == "guided");
+    let all = vec![
         (
             "bracketed",
             SolverConfig {
@@ -23,10 +24,17 @@ fn searches() -> [(&'static str, SolverConfig); 2] {
             },
         ),
         ("guided", SolverConfig::default()),
-    ]
+    ];
+    all.into_iter()
+        .filter(|(n, _)| !guided_only || *n == "guided")
+        .collect()
 }
 
 fn main() -> anyhow::Result<()> {
+    // `-- points`, `-- maps`, `-- launches`: only those sets (default: all); `-- guided`:
+    // only the guided search.
+    let only: Vec<String> = std::env::args().skip(1).filter(|a| a != "guided").collect();
+    let want = |s: &str| only.is_empty() || only.iter().any(|o| o == s);
     let spec = default_spec()?;
     let gens: Vec<_> = (0..spec.total).map(|i| spec.design(i)).collect();
     println!("| point set | search | solves | evaluations per solve | seconds |");
@@ -57,7 +65,7 @@ fn main() -> anyhow::Result<()> {
             }
         }
     }
-    for (name, cfg) in searches() {
+    for (name, cfg) in searches().into_iter().filter(|_| want("points")) {
         let t = Instant::now();
         let rows = solve_cpu(&designs, &jobs, &cfg);
         let s = t.elapsed().as_secs_f64();
@@ -73,7 +81,7 @@ fn main() -> anyhow::Result<()> {
         .iter()
         .filter_map(|g| launch_case(&spec, &spec.vehicle, g, "paper_25s"))
         .collect();
-    for (name, cfg) in searches() {
+    for (name, cfg) in searches().into_iter().filter(|_| want("maps")) {
         let solver = Solver::cpu().with_config(cfg);
         let t = Instant::now();
         let maps = build_maps(&solver, &cases)?;
@@ -99,7 +107,7 @@ fn main() -> anyhow::Result<()> {
         .map(LaunchCase::paper)
         .collect();
     let mut summaries = Vec::new();
-    for (name, cfg) in searches() {
+    for (name, cfg) in searches().into_iter().filter(|_| want("launches")) {
         let solver = Solver::cpu().with_config(cfg);
         let t = Instant::now();
         let out = run_launches(&solver, &paper)?;
@@ -119,7 +127,12 @@ fn main() -> anyhow::Result<()> {
             (a - b).abs() / a.abs().max(b.abs())
         }
     };
-    for (a, b) in summaries[0].iter().zip(&summaries[1]) {
+    for (a, b) in summaries
+        .first()
+        .into_iter()
+        .flatten()
+        .zip(summaries.get(1).into_iter().flatten())
+    {
         let (a, b) = (&a.summary, &b.summary);
         println!(
             "launch: fuel rel. change {:.1e}, engine energy {:.1e}, loss energy {:.1e}, \

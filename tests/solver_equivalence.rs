@@ -18,7 +18,7 @@ use tcvt::batch::validate::random_jobs;
 use tcvt::batch::{evaluations_per_solve, solve_cpu_chains, Job};
 use tcvt::design::Design;
 use tcvt::physics::cavity::solve_bracketed;
-use tcvt::physics::{solve, solve_from, CavityResult, OperatingPoint, SlipGuess, SolverConfig};
+use tcvt::physics::{solve, solve_from, CavityResult, OperatingPoint, Search, SlipGuess, SolverConfig};
 
 /// Random points per check (the issue asks for ≥ 2,000).
 const POINTS: usize = 2000;
@@ -108,7 +108,11 @@ fn solve_all(
 
 #[test]
 fn new_solver_matches_the_bracketed_one() {
-    let cfg = cfg();
+    // The guided search run cold as well (`Search::GuidedAlways`), against the bracketed one.
+    let cfg = SolverConfig {
+        search: Search::GuidedAlways,
+        ..cfg()
+    };
     let (designs, jobs) = random_jobs(POINTS, 0x5eed_0009);
     let old = solve_all(&designs, &jobs, |d, p| solve_bracketed(d, p, &cfg));
     let new = solve_all(&designs, &jobs, |d, p| solve(d, p, &cfg));

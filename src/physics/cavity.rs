@@ -223,10 +223,18 @@ impl Default for SolverConfig {
 /// The 1-D root search of the two balances (docs/model.md "Cavity steady state").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Search {
-    /// From a guess (the caller's, or the built-in ones), secant / inverse quadratic
-    /// interpolation safeguarded by a bracket.
+    /// Guided (below) from a caller's guess; without one, bracketed. A cold solve keeps the
+    /// bracketed search's path because inside the quadrature's weak band (spin pole just
+    /// inside the ellipse edge, docs/model.md "Traction") a balance can wiggle at ~1e-3 of
+    /// the traction capacity and have several roots within that error: another search path
+    /// may pick another of them (seen: a ratio 1.5e-5 off, past tests/gpu_vs_cpu.rs's 1e-5
+    /// against the GPU's bracketed search). Once that band is closed, `GuidedAlways` can be
+    /// the default.
     #[default]
     Guided,
+    /// From a guess (the caller's, or the built-in ones), secant / inverse quadratic
+    /// interpolation safeguarded by a bracket, cold solves included.
+    GuidedAlways,
     /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
     /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
     /// (tests/solver_equivalence.rs) and the "before" of its evaluation counts.
@@ -657,7 +665,8 @@ const S_MAX: f64 = 1.0;
 /// Most negative slip considered (the driven body overrunning).
 const S_MIN: f64 = -1.0;
 
-/// Solve one cavity (f64 CPU reference), cold: [`solve_from`] without a guess.
+/// Solve one cavity (f64 CPU reference), cold: [`solve_from`] without a guess (with the
+/// default [`Search::Guided`], the bracketed search).
 pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> CavityResult {
     solve_from(design, op, cfg, None).0
 }
@@ -674,9 +683,10 @@ pub fn solve_from(
     cfg: &SolverConfig,
     guess: Option<&SlipGuess>,
 ) -> (CavityResult, Option<SlipGuess>) {
-    let method = match cfg.search {
-        Search::Guided => Method::Fast(guess.copied()),
-        Search::Bracketed => Method::Bracketed,
+    let method = match (cfg.search, guess) {
+        (Search::Guided, Some(g)) => Method::Fast(Some(*g)),
+        (Search::Guided, None) | (Search::Bracketed, _) => Method::Bracketed,
+        (Search::GuidedAlways, g) => Method::Fast(g.copied()),
     };
     solve_method(design, op, cfg, method)
 }
