@@ -291,6 +291,27 @@ impl Axes {
     }
 }
 
+/// Whether the map's lines are solved as warm-started chains ([`Solver::solve_chains`]). Off:
+/// inside the traction quadrature's weak band (spin pole just inside the ellipse edge) a
+/// balance can have several roots within the quadrature's error, and a warm start may land on
+/// another one than the cold search (tests/solver_equivalence.rs, ignored until that band is
+/// closed: 6 of 2,000 chained points, ratio up to 5.6e-5 off). Turn on with that fix.
+const WARM_LINES: bool = false;
+
+/// Solve runs of `chain` jobs (one line each), chained when [`WARM_LINES`] is on.
+fn solve_lines(
+    solver: &Solver,
+    designs: &[Design],
+    jobs: &[Job],
+    chain: usize,
+) -> Result<Vec<CavityResult>, BatchError> {
+    if WARM_LINES {
+        solver.solve_chains(designs, jobs, chain)
+    } else {
+        solver.solve(designs, jobs)
+    }
+}
+
 /// The line index of (ratio node i, speed node j).
 fn line_index(i: usize, j: usize) -> usize {
     i * N_SPEED + j
@@ -362,7 +383,7 @@ impl CavityMap {
             }
             // Every line of a round has `k` probes, in rising torque: one warm-started chain
             // per line.
-            let res = solver.solve_chains(&designs, &jobs, k)?;
+            let res = solve_lines(solver, &designs, &jobs, k)?;
             let mut at = 0;
             for (m, l, ts) in probes {
                 evaluations[m] += res[at..at + ts.len()]
@@ -388,7 +409,7 @@ impl CavityMap {
             solves[m] += (n_lines * N_TORQUE) as u64;
         }
         // Each line's nodes in rising torque: one warm-started chain per line.
-        let res = solver.solve_chains(&designs, &jobs, N_TORQUE)?;
+        let res = solve_lines(solver, &designs, &jobs, N_TORQUE)?;
         Ok(requests
             .iter()
             .zip(axes)

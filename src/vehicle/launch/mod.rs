@@ -344,6 +344,13 @@ impl CaseRun {
     }
 }
 
+/// Whether each exact-model solve starts from the case's latest converged solution. Off for
+/// the reason of `cavity_map::WARM_LINES` (a warm start may pick another of several roots
+/// inside the traction quadrature's weak band); on, the paper's three launches took 5.2
+/// evaluations per solve instead of 15.7 (examples/evaluations.rs) with summaries within
+/// 1e-11.
+const WARM_STARTS: bool = false;
+
 /// Iterate the steps of the cases `which` to convergence: map cases on their map, exact cases
 /// together, one batch solve per iteration.
 fn iterate(
@@ -366,7 +373,11 @@ fn iterate(
             break;
         }
         let mut jobs = Vec::with_capacity(pending.len());
-        let guesses: Vec<Option<SlipGuess>> = pending.iter().map(|&i| runs[i].warm).collect();
+        let guesses: Vec<Option<SlipGuess>> = if WARM_STARTS {
+            pending.iter().map(|&i| runs[i].warm).collect()
+        } else {
+            Vec::new()
+        };
         for &i in &pending {
             let r = &mut runs[i];
             let design = &cases[i].design;
