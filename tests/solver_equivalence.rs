@@ -76,7 +76,7 @@ fn assert_same(what: &str, jobs: &[Job], reference: &[CavityResult], other: &[Ca
         for (k, (name, d)) in deviations(a, b).into_iter().enumerate() {
             worst[k].0 = name;
             worst[k].1 = worst[k].1.max(d);
-            if !(d <= RTOL) {
+            if d.is_nan() || d > RTOL {
                 failures.push(format!(
                     "point {i} {:?} ({}): {name} off by {d:.2e} (s_in {:.3e}, s_out {:.3e})",
                     jobs[i].point, a.status, a.slip_in, a.slip_out
