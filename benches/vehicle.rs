@@ -9,7 +9,7 @@ use std::hint::black_box;
 use tcvt::batch::Solver;
 use tcvt::vehicle::cavity_map::{CavityMap, MapRequest};
 use tcvt::vehicle::launch::{build_maps, launch_cost, run_launches_on, CavityModel, LaunchCase};
-use tcvt::vehicle::Placement;
+use tcvt::vehicle::{Placement, Profile};
 
 /// The paper's case c (motor on the driveshaft: motor-alone, hand-over and engine phases)
 /// at dt 0.05 s: 501 steps.

@@ -177,6 +177,8 @@ struct CpuFigures {
     integrals_all: f64,
     solves_1: f64,
     solves_all: f64,
+    /// Mean traction evaluations per cavity solve over the solve benchmark's points.
+    evaluations_per_solve: f64,
 }
 
 fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64) -> CpuFigures {
@@ -207,7 +209,9 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     let solves_all = measure(budget, solve_jobs_all.len(), || {
         std::hint::black_box(solve_cpu(designs, &solve_jobs_all, cfg));
     });
+    let evaluations_per_solve = tcvt::batch::mean_evaluations(designs, &solve_jobs, cfg);
     CpuFigures {
+        evaluations_per_solve,
         integral_rel_error,
         traction_path: level.map_or("scalar", traction_simd::Level::name),
         nodes_1,
@@ -342,6 +346,8 @@ impl Report {
             "cpu1_solves_per_s": c.solves_1,
             "cpu_all_solves_per_s": c.solves_all,
             "gpu_solves_per_s": g.solves,
+            "evaluations_per_solve": c.evaluations_per_solve,
+            "launch_exact_evaluations_per_solve": lexact.cavity_evaluations as f64 / lexact.cavity_solves.max(1) as f64,
             "gpu_over_cpu_all_integrals": ratio(g.integrals, Some(c.integrals_all)),
             "gpu_over_cpu_all_solves": ratio(g.solves, Some(c.solves_all)),
             "cpu_all_over_cpu1_solves": ratio(Some(c.solves_all), Some(c.solves_1)),

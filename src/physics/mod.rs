@@ -23,4 +23,7 @@ pub mod traction;
 pub mod traction_simd;
 pub mod validity;
 
-pub use cavity::{solve, CavityResult, ContactResult, Losses, OperatingPoint, SolverConfig, Status};
+pub use cavity::{
+    solve, solve_from, CavityResult, ContactResult, Losses, OperatingPoint, Search, SlipGuess, SolverConfig,
+    Status,
+};
