@@ -22,8 +22,8 @@ use tcvt::batch::{solve_cpu, solve_cpu_serial, Job, Solver};
 use tcvt::design::{Design, Lubricant};
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline, ROOFLINE_TRANSCENDENTALS_PER_ITEM};
-use tcvt::physics::traction_simd;
 use tcvt::physics::traction::{relative_error, traction, traction_reference, ContactState, Rule, Traction};
+use tcvt::physics::traction_simd;
 use tcvt::physics::{OperatingPoint, SolverConfig, Status};
 use tcvt::vehicle::launch::{launch_cost, CavityModel, LaunchCase, LaunchCost};
 use tcvt::vehicle::{Placement, Profile};
@@ -403,7 +403,12 @@ impl Report {
             fmt(Some(c.nodes_all)),
             "-".into(),
         );
-        row("nodes/s (scalar)", fmt(Some(c.scalar_nodes_1)), "-".into(), "-".into());
+        row(
+            "nodes/s (scalar)",
+            fmt(Some(c.scalar_nodes_1)),
+            "-".into(),
+            "-".into(),
+        );
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
         println!(
             "ratios: gpu/cpu_all integrals {}  solves {};  cpu_all/cpu1 solves {}",

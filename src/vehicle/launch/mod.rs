@@ -366,12 +366,14 @@ impl CaseRun {
     }
 }
 
-/// Whether each exact-model solve starts from the case's latest converged solution. Off for
-/// the reason of `cavity_map::WARM_LINES` (a warm start may pick another of several roots
-/// inside the traction quadrature's weak band); on, the paper's three launches took 5.2
-/// evaluations per solve instead of 15.7 (examples/evaluations.rs) with summaries within
-/// 1e-11.
-const WARM_STARTS: bool = false;
+/// Whether each exact-model solve starts from the case's latest converged solution (the
+/// previous iteration of the step, or the previous step). On: the paper's three launches take
+/// 5.2 evaluations per solve instead of 15.7 (examples/evaluations.rs), with summaries within
+/// 1e-11 of the cold solves and the same statuses; tests/launch_paper.rs, launch_map.rs and
+/// validity.rs hold them as before. The map's lines stay cold (`cavity_map::WARM_LINES`):
+/// chained along the torque axis a warm start can pick another of several roots inside the
+/// traction quadrature's weak band (0.85 < |P| < 1), 6 of 2,000 map points.
+const WARM_STARTS: bool = true;
 
 /// Iterate the steps of the cases `which` to convergence: map cases on their map, exact cases
 /// together, one batch solve per iteration.
