@@ -458,9 +458,10 @@ impl SlipGuess {
     }
 }
 
-/// Outcome of a 1-D root search: the point evaluated last (its balance value `fx`), the
-/// evaluations it took, whether it met the tolerance and the local slope (a secant through the
-/// two points nearest the root; NaN when unknown).
+/// Outcome of a 1-D root search (one balance solved): the root (the point evaluated last, or
+/// see `between`), the evaluations it took, whether it met the tolerance and the local slope
+/// (a secant through the two points nearest the root; NaN when unknown, as after the
+/// bracketed search).
 #[derive(Debug, Clone, Copy)]
 struct Root {
     x: f64,
@@ -781,17 +782,6 @@ fn solve_method(
     (res, next)
 }
 
-/// One balance solved: the root, the evaluations it took, whether it converged and the
-/// balance's slope there (NaN when unknown).
-struct Balance {
-    s: f64,
-    evals: u32,
-    converged: bool,
-    slope: f64,
-    /// The two evaluated slips s is interpolated between (not evaluated at s itself).
-    between: Option<(f64, f64)>,
-}
-
 /// Solve one increasing balance `f` (whose load is `f + offset`) by `method`.
 #[allow(clippy::too_many_arguments)]
 fn balance(
@@ -802,14 +792,14 @@ fn balance(
     offset: f64,
     ftol: f64,
     cfg: &SolverConfig,
-) -> Result<Balance, (BracketError, u32)> {
+) -> Result<Root, (BracketError, u32)> {
     match method {
         Method::Bracketed => {
             let mut evals = 0;
             let (lo, hi) = bracket(&mut f, guess, S_MIN, S_MAX, &mut evals).map_err(|e| (e, evals))?;
             let (s, _, it, converged) = anderson_bjorck(&mut f, lo, hi, ftol, cfg.max_iter);
-            Ok(Balance {
-                s,
+            Ok(Root {
+                x: s,
                 evals: evals + it,
                 converged,
                 slope: f64::NAN,
@@ -832,13 +822,7 @@ fn balance(
                 ftol,
                 cfg.max_iter,
             ) {
-                Ok(r) => Ok(Balance {
-                    s: r.x,
-                    evals: r.evals,
-                    converged: r.converged,
-                    slope: r.slope,
-                    between: r.between,
-                }),
+                Ok(r) => Ok(r),
                 Err(e) => Err((e, evals)),
             }
         }
@@ -919,7 +903,7 @@ fn solve_with_geometry(
             return (res, None);
         }
     };
-    let (s_in, ok_in) = (root_in.s, root_in.converged);
+    let (s_in, ok_in) = (root_in.x, root_in.converged);
     evals += root_in.evals;
     let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
     let (st_e, tr_e) = last_in.recall(&root_in, state_e, input_eval, &mut evals);
@@ -963,7 +947,7 @@ fn solve_with_geometry(
             return (res, None);
         }
     };
-    let (s_out, ok_out) = (root_out.s, root_out.converged);
+    let (s_out, ok_out) = (root_out.x, root_out.converged);
     evals += root_out.evals;
     let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
     let (st_s, tr_s) = last_out.recall(&root_out, state_s, output_eval, &mut evals);
@@ -1047,12 +1031,12 @@ impl Recent {
     /// integral); a fresh evaluation (counted) where neither is at hand.
     fn recall(
         &self,
-        root: &Balance,
+        root: &Root,
         state: impl Fn(f64) -> ContactState,
         eval: impl Fn(f64) -> (ContactState, Traction),
         evals: &mut u32,
     ) -> (ContactState, Traction) {
-        let s = root.s;
+        let s = root.x;
         if let Some((a, b)) = root.between {
             if let (Some(ta), Some(tb)) = (self.get(a), self.get(b)) {
                 let w = (s - a) / (b - a);
