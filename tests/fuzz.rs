@@ -227,11 +227,15 @@ fn judge_error(msg: &str, file: &str, text: &[u8], e: &Expect) -> Result<(), Str
 
 /// The part of a field's range the generator draws valid values from: its bounds, except
 /// where a cross-field rule would bite (η∞ < η0 for any preset; engine idle ≥ the
-/// full-load curve's first speed, 800 rpm, and below the maximum speed).
+/// full-load curve's first speed, 800 rpm, and below the maximum speed; the battery's
+/// soc_min < soc_max and soc_initial within them, around the defaults 0.3, 0.8 and 0.6).
 fn safe_range(field: &str, info: &FieldInfo) -> (f64, f64) {
     match field {
         "lubricant.eta0" => (1.5e-3, info.bounds.hi),
         "lubricant.eta_inf" => (info.bounds.lo, 1e-3),
+        "battery.soc_min" => (info.bounds.lo, 0.3),
+        "battery.soc_max" => (0.8, info.bounds.hi),
+        "battery.soc_initial" => (0.3, 0.8),
         "engine.idle_speed_rpm" => (800.0, 3000.0),
         "engine.max_speed_rpm" => (3500.0, info.bounds.hi),
         _ => (info.bounds.lo, info.bounds.hi),
