@@ -869,11 +869,10 @@ fn solve_with_geometry(
     let flow = if reverse { -1.0 } else { 1.0 };
     let y_e = geo.input.height();
     let zex = geo.input.z.x;
+    let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
     let input_eval = |s: f64| -> (ContactState, Traction) {
-        let kin = input_contact(geo, r, omega_e, s);
-        let st = setup_e.state(design, e_prime, &kin);
-        let tr = traction(lub, &st, rule);
-        (st, tr)
+        let st = state_e(s);
+        (st, traction(lub, &st, rule))
     };
     // The last evaluation is kept: the root finder returns the point it evaluated last.
     let mut last_in = Recent::default();
@@ -905,17 +904,15 @@ fn solve_with_geometry(
     };
     let (s_in, ok_in) = (root_in.x, root_in.converged);
     evals += root_in.evals;
-    let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
     let (st_e, tr_e) = last_in.recall(&root_in, state_e, input_eval, &mut evals);
     let omega_r = roller_speed(geo, omega_e, s_in);
 
     // 2. Roller balance about n.
     let drive = geo.r_r * (tr_e.fx * cphi_e + tr_e.fy * sphi_e) + h_over_r * tr_e.mz - t_bl;
+    let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
     let output_eval = |s: f64| -> (ContactState, Traction) {
-        let kin = output_contact(geo, r, omega_r, s);
-        let st = setup_s.state(design, e_prime, &kin);
-        let tr = traction(lub, &st, rule);
-        (st, tr)
+        let st = state_s(s);
+        (st, traction(lub, &st, rule))
     };
     let mut last_out = Recent::default();
     let mut g_out = |s: f64| {
@@ -949,7 +946,6 @@ fn solve_with_geometry(
     };
     let (s_out, ok_out) = (root_out.x, root_out.converged);
     evals += root_out.evals;
-    let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
     let (st_s, tr_s) = last_out.recall(&root_out, state_s, output_eval, &mut evals);
     let omega_s = output_speed(geo, omega_r, s_out);
 
