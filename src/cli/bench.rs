@@ -22,7 +22,9 @@ use tcvt::batch::{solve_cpu, solve_cpu_serial, Job, Solver};
 use tcvt::design::{Design, Lubricant};
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline, ROOFLINE_TRANSCENDENTALS_PER_ITEM};
-use tcvt::physics::traction::{relative_error, traction, traction_reference, ContactState, Rule, Traction};
+use tcvt::physics::traction::{
+    relative_error, traction, traction_reference, traction_scalar, ContactState, Rule, Traction,
+};
 use tcvt::physics::traction_simd;
 use tcvt::physics::{OperatingPoint, SolverConfig, Status};
 use tcvt::vehicle::launch::{launch_cost, CavityModel, LaunchCase, LaunchCost};
@@ -198,9 +200,16 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             .collect();
         std::hint::black_box(v);
     });
+    // `traction` runs the dispatched SIMD path, so its integrals/s are the path's nodes/s
+    // over the rule's nodes; the scalar reference is timed the same way.
     let level = traction_simd::dispatch_level();
-    let nodes = |path, all| traction_simd::nodes_per_second(lub, states, rule, path, all, budget);
-    let (nodes_1, nodes_all, scalar_nodes_1) = (nodes(level, false), nodes(level, true), nodes(None, false));
+    let n = rule.nodes() as f64;
+    let (nodes_1, nodes_all) = (integrals_1 * n, integrals_all * n);
+    let scalar_nodes_1 = n * measure(budget, states.len(), || {
+        for s in states {
+            std::hint::black_box(traction_scalar(lub, s, rule));
+        }
+    });
     let solve_jobs = bench_jobs(32);
     let solves_1 = measure(budget, solve_jobs.len(), || {
         std::hint::black_box(solve_cpu_serial(designs, &solve_jobs, cfg));

@@ -32,7 +32,6 @@ use crate::design::Lubricant;
 use std::cell::Cell;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
-use std::time::{Duration, Instant};
 
 /// An instruction set the SIMD path can run on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -216,52 +215,6 @@ fn elem_avx512(f: m::on_slices::Func, x: &[f64], out: &mut [f64]) {
 #[target_feature(enable = "avx2,fma")]
 fn elem_avx2(f: m::on_slices::Func, x: &[f64], out: &mut [f64]) {
     m::on_slices::apply::<m::Avx2>(f, x, out)
-}
-
-/// Traction nodes per second over `states` (cycled) at `path` (`None` = scalar), on the
-/// calling thread (`all_threads` false) or on all of rayon's threads, timed for at least
-/// `seconds` (after one warm-up pass). For `tcvt bench`'s `cpu1_nodes_per_s` and
-/// `cpu_all_nodes_per_s`.
-pub fn nodes_per_second(
-    lub: &Lubricant,
-    states: &[ContactState],
-    rule: &Rule,
-    path: Option<Level>,
-    all_threads: bool,
-    seconds: f64,
-) -> f64 {
-    use rayon::prelude::*;
-    assert!(!states.is_empty(), "nodes_per_second: no states");
-    let eval = |s: &ContactState| match path {
-        Some(l) => traction_at(l, lub, s, rule).expect("level available"),
-        None => traction_scalar(lub, s, rule),
-    };
-    let pass = || {
-        if all_threads {
-            let v: Vec<Traction> = (0..states.len() * rayon::current_num_threads())
-                .into_par_iter()
-                .map(|i| eval(&states[i % states.len()]))
-                .collect();
-            std::hint::black_box(v);
-            states.len() * rayon::current_num_threads()
-        } else {
-            for s in states {
-                std::hint::black_box(eval(std::hint::black_box(s)));
-            }
-            states.len()
-        }
-    };
-    pass();
-    let budget = Duration::from_secs_f64(seconds.max(0.0));
-    let t0 = Instant::now();
-    let mut integrals = 0usize;
-    loop {
-        integrals += pass();
-        if t0.elapsed() >= budget {
-            break;
-        }
-    }
-    (integrals * rule.nodes()) as f64 / t0.elapsed().as_secs_f64()
 }
 
 // ---------------------------------------------------------------------------------------
