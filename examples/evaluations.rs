@@ -54,13 +54,7 @@ fn main() -> anyhow::Result<()> {
             if let Some(theta) = p.theta {
                 jobs.push(Job {
                     design: (designs.len() - 1) as u32,
-                    point: OperatingPoint {
-                        theta,
-                        alpha: 0.0,
-                        beta: 0.0,
-                        input_speed: p.input_speed,
-                        input_torque: p.input_torque,
-                    },
+                    point: OperatingPoint::aligned(theta, p.input_speed, p.input_torque),
                 });
             }
         }

@@ -28,13 +28,7 @@ const HARD: [Status; 4] = [
 ];
 
 fn op(theta_deg: f64, input_speed: f64, input_torque: f64) -> OperatingPoint {
-    OperatingPoint {
-        theta: theta_deg.to_radians(),
-        alpha: 0.0,
-        beta: 0.0,
-        input_speed,
-        input_torque,
-    }
+    OperatingPoint::aligned(theta_deg.to_radians(), input_speed, input_torque)
 }
 
 fn run(d: &Design, p: &OperatingPoint) -> CavityResult {

@@ -521,13 +521,7 @@ fn time_first_design(spec: &SweepSpec, solver: &Solver) -> Result<Timing> {
         .take(4 * rayon::current_num_threads())
         .map(|(theta, p)| Job {
             design: 0,
-            point: OperatingPoint {
-                theta,
-                alpha: 0.0,
-                beta: 0.0,
-                input_speed: p.input_speed,
-                input_torque: p.input_torque,
-            },
+            point: OperatingPoint::aligned(theta, p.input_speed, p.input_torque),
         })
         .collect();
     solver.solve(&[first.design], &jobs[..jobs.len().min(1)])?;

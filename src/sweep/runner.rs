@@ -544,13 +544,7 @@ fn plan_chunk(spec: &SweepSpec, range: std::ops::Range<u64>) -> ChunkPlan {
                     p.theta.map(|theta| {
                         jobs.push(Job {
                             design: k as u32,
-                            point: OperatingPoint {
-                                theta,
-                                alpha: 0.0,
-                                beta: 0.0,
-                                input_speed: p.input_speed,
-                                input_torque: p.input_torque,
-                            },
+                            point: OperatingPoint::aligned(theta, p.input_speed, p.input_torque),
                         });
                         jobs.len() - 1
                     })
