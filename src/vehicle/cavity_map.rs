@@ -27,9 +27,14 @@
 //!
 //! # Sign
 //! The torque axis is signed: a map holds one graded branch per sign of the input torque.
-//! Today only the driving branch (T > 0) is built: the solver answers `no_load` for T ≤ 0.
-//! Reverse power flow (regenerative braking, engine braking through the cavity) adds the
-//! T < 0 branch with its own boundary and grading, mirrored.
+//! The driving branch (T > 0) is always built; the **reverse branch** (T < 0: the output
+//! disk drives, docs/model.md "Reverse power flow") where the request asks for it
+//! ([`MapRequest::reverse`]: a p1/p2 motor regenerating through the cavity on a trace that
+//! brakes). It is the same grid solved at −T, with its own boundaries, and interpolated in
+//! the magnitudes: |T| on the torque axis, q = |T_out| · ratio = |T_in| / η (power out over
+//! power in along the flow, so q still grows with |T|), and cr (negative: the ratio is above
+//! the ideal one) through the same odd asinh transform. Its lines are solved in the same
+//! batch calls as the driving ones.
 
 use crate::batch::{BatchError, Job, Solver};
 use crate::design::Design;
@@ -90,8 +95,10 @@ pub struct MapRequest {
     /// Input-disk speed range [rad/s].
     pub speed_min: f64,
     pub speed_max: f64,
-    /// Largest torque into one cavity [N·m].
+    /// Largest torque into one cavity [N·m] (the reverse branch reaches −torque_max).
     pub torque_max: f64,
+    /// Build the reverse-flow branch too (T < 0).
+    pub reverse: bool,
 }
 
 impl MapRequest {
@@ -116,8 +123,15 @@ impl MapRequest {
             speed_min: rt_e * e.idle_speed(),
             speed_max: rt_e * e.max_speed(),
             torque_max: 2f64.powf((4.0 * t.log2()).ceil() / 4.0),
+            reverse: regenerates_through_cavity(case),
         }
     }
+}
+
+/// Whether a case drives the cavity in reverse flow: a motor upstream of the CVT (p1, p2)
+/// regenerates through it on a trace that brakes (docs/model.md, Drive cycles).
+pub fn regenerates_through_cavity(case: &LaunchCase) -> bool {
+    matches!(case.placement, Placement::P1Engine | Placement::P2CvtInput) && case.profile.brakes()
 }
 
 /// One (θ, ω) line of the map.
@@ -126,7 +140,8 @@ pub struct Line {
     pub theta: f64,
     pub ratio_ideal: f64,
     pub input_speed: f64,
-    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok`.
+    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok` (negative
+    /// on the reverse branch).
     pub boundary_torque: f64,
     /// Status below the boundary (gross_slip, no_load; ok where the line is ok down to
     /// T_max·[`FLOOR`]).
@@ -231,6 +246,11 @@ pub struct CavityMap {
     solves: u64,
     /// Traction evaluations of those solves (CPU backend; the GPU reports its own count).
     evaluations: u64,
+    /// +1 on the driving branch, −1 on the reverse branch (its lines, nodes and Hermite data
+    /// are of the solves at −T; see the module doc).
+    sign: f64,
+    /// The reverse-flow branch (T < 0), where it was asked for.
+    reverse: Option<Box<CavityMap>>,
 }
 
 /// Per-line boundary search state.
@@ -246,6 +266,7 @@ struct Bracket {
 }
 
 /// Axes of one map.
+#[derive(Clone)]
 struct Axes {
     u0: f64,
     du: f64,
@@ -320,24 +341,31 @@ fn line_index(i: usize, j: usize) -> usize {
 impl CavityMap {
     /// Build the maps of `requests`: [`BOUNDARY_ROUNDS`] batch solves locate the boundaries,
     /// then ONE batch solve fills every node of every map. Each call holds the jobs of all the
-    /// requests (what a GPU needs).
+    /// requests and both their branches (what a GPU needs).
     pub fn build_all(solver: &Solver, requests: &[MapRequest]) -> Result<Vec<CavityMap>, BatchError> {
         let designs: Vec<Design> = requests.iter().map(|r| r.design).collect();
         let axes: Vec<Axes> = requests.iter().map(Axes::new).collect();
+        // Every branch to build: (request, sign of the torque).
+        let branches: Vec<(usize, f64)> = requests
+            .iter()
+            .enumerate()
+            .flat_map(|(m, r)| std::iter::once((m, 1.0)).chain(r.reverse.then_some((m, -1.0))))
+            .collect();
         let n_lines = N_RATIO * N_SPEED;
-        let mut solves = vec![0u64; requests.len()];
-        let mut evaluations = vec![0u64; requests.len()];
-        let point = |a: &Axes, l: usize, t: f64| OperatingPoint {
-            theta: a.theta[l / N_SPEED],
+        let mut solves = vec![0u64; branches.len()];
+        let mut evaluations = vec![0u64; branches.len()];
+        let point = |(m, sign): (usize, f64), l: usize, t: f64| OperatingPoint {
+            theta: axes[m].theta[l / N_SPEED],
             alpha: 0.0,
             beta: 0.0,
-            input_speed: a.speed(l % N_SPEED),
-            input_torque: t,
+            input_speed: axes[m].speed(l % N_SPEED),
+            input_torque: sign * t,
         };
-        // 1. The boundaries.
-        let mut brackets: Vec<Vec<Bracket>> = requests
+        // 1. The boundaries (magnitudes of the torque).
+        let mut brackets: Vec<Vec<Bracket>> = branches
             .iter()
-            .map(|r| {
+            .map(|&(m, _)| {
+                let r = &requests[m];
                 vec![
                     Bracket {
                         lo: r.torque_max * FLOOR,
@@ -353,7 +381,8 @@ impl CavityMap {
         for (round, &k) in BOUNDARY_PROBES.iter().enumerate() {
             let mut jobs = Vec::new();
             let mut probes: Vec<(usize, usize, Vec<f64>)> = Vec::new();
-            for (m, (a, br)) in axes.iter().zip(&brackets).enumerate() {
+            for (bi, br) in brackets.iter().enumerate() {
+                let (m, _) = branches[bi];
                 for (l, b) in br.iter().enumerate() {
                     if b.never.is_some() || b.ok_to_floor {
                         continue;
@@ -371,11 +400,11 @@ impl CavityMap {
                     for &t in &ts {
                         jobs.push(Job {
                             design: m as u32,
-                            point: point(a, l, t),
+                            point: point(branches[bi], l, t),
                         });
                     }
-                    solves[m] += ts.len() as u64;
-                    probes.push((m, l, ts));
+                    solves[bi] += ts.len() as u64;
+                    probes.push((bi, l, ts));
                 }
             }
             if jobs.is_empty() {
@@ -396,32 +425,44 @@ impl CavityMap {
             }
         }
         // 2. The nodes, all maps in one call.
-        let mut jobs = Vec::with_capacity(requests.len() * n_lines * N_TORQUE);
-        for (m, (a, br)) in axes.iter().zip(&brackets).enumerate() {
+        let mut jobs = Vec::with_capacity(branches.len() * n_lines * N_TORQUE);
+        for (bi, br) in brackets.iter().enumerate() {
+            let (m, _) = branches[bi];
             for (l, b) in br.iter().enumerate() {
                 for t in node_torques(b.hi, requests[m].torque_max) {
                     jobs.push(Job {
                         design: m as u32,
-                        point: point(a, l, t),
+                        point: point(branches[bi], l, t),
                     });
                 }
             }
-            solves[m] += (n_lines * N_TORQUE) as u64;
+            solves[bi] += (n_lines * N_TORQUE) as u64;
         }
         // Each line's nodes in rising torque: one warm-started chain per line.
         let res = solve_lines(solver, &designs, &jobs, N_TORQUE)?;
-        Ok(requests
+        let per = n_lines * N_TORQUE;
+        let mut built: Vec<CavityMap> = branches
             .iter()
-            .zip(axes)
-            .zip(brackets)
+            .zip(&brackets)
             .enumerate()
-            .map(|(m, ((r, a), br))| {
-                let per = n_lines * N_TORQUE;
-                let rows = &res[m * per..(m + 1) * per];
-                let evals = evaluations[m] + rows.iter().map(|x| x.evaluations as u64).sum::<u64>();
-                CavityMap::assemble(r, a, &br, rows, (solves[m], evals))
+            .map(|(bi, (&(m, sign), br))| {
+                let rows = &res[bi * per..(bi + 1) * per];
+                let evals = evaluations[bi] + rows.iter().map(|x| x.evaluations as u64).sum::<u64>();
+                CavityMap::assemble(&requests[m], axes[m].clone(), br, rows, (solves[bi], evals), sign)
             })
-            .collect())
+            .collect();
+        // A reverse branch follows its driving one: hang it on it (its solves counted there).
+        let mut maps: Vec<CavityMap> = Vec::with_capacity(requests.len());
+        for (map, &(_, sign)) in built.drain(..).zip(&branches) {
+            if sign > 0.0 {
+                maps.push(map);
+            } else if let Some(fwd) = maps.last_mut() {
+                fwd.solves += map.solves;
+                fwd.evaluations += map.evaluations;
+                fwd.reverse = Some(Box::new(map));
+            }
+        }
+        Ok(maps)
     }
 
     fn assemble(
@@ -430,13 +471,14 @@ impl CavityMap {
         br: &[Bracket],
         res: &[CavityResult],
         (solves, evaluations): (u64, u64),
+        sign: f64,
     ) -> CavityMap {
         let n_lines = N_RATIO * N_SPEED;
         let mut lines = Vec::with_capacity(n_lines);
         let mut nodes = Vec::with_capacity(n_lines * N_TORQUE);
         let mut herm = Vec::with_capacity(n_lines * N_TORQUE);
         let hertz: Vec<Option<(f64, Status)>> = (0..N_RATIO)
-            .map(|i| hertz_limit(&r.design, a.theta[i], r.torque_max))
+            .map(|i| hertz_limit(&r.design, a.theta[i], r.torque_max).map(|(t, st)| (sign * t, st)))
             .collect();
         for (l, b) in br.iter().enumerate() {
             let (i, j) = (l / N_SPEED, l % N_SPEED);
@@ -450,14 +492,14 @@ impl CavityMap {
                 theta: a.theta[i],
                 ratio_ideal: a.rho[i],
                 input_speed: a.speed(j),
-                boundary_torque: b.hi,
+                boundary_torque: sign * b.hi,
                 below: b.below,
                 never,
                 hertz_limit: hertz[i],
             });
             for (x, &t) in row.iter().zip(&ts) {
                 nodes.push(Node {
-                    input_torque: t,
+                    input_torque: sign * t,
                     status: x.status,
                     cr: x.cr,
                     efficiency: x.efficiency,
@@ -465,9 +507,9 @@ impl CavityMap {
                     output_torque: x.output_torque,
                 });
             }
-            herm.extend(line_hermite(row));
+            herm.extend(line_hermite(row, sign));
         }
-        let ln_lo = lines.iter().map(|l| l.boundary_torque.ln()).collect();
+        let ln_lo = lines.iter().map(|l| l.boundary_torque.abs().ln()).collect();
         CavityMap {
             design: r.design,
             u0: a.u0,
@@ -486,6 +528,8 @@ impl CavityMap {
             herm,
             solves,
             evaluations,
+            sign,
+            reverse: None,
         }
     }
 
@@ -563,8 +607,28 @@ impl CavityMap {
     }
 
     /// Answer an operating point from the map: status, ratios, cr, efficiency, torques and
-    /// the output speed (the fields a launch step reads; the contact details stay zero).
+    /// the output speed (the fields a launch step reads; the contact details stay zero). A
+    /// negative input torque is answered by the reverse branch (`no_load` where the map has
+    /// none, as the solver answered before reverse flow).
     pub fn eval(&self, op: &OperatingPoint) -> CavityResult {
+        match &self.reverse {
+            Some(rev) if op.input_torque < 0.0 => rev.eval_branch(op),
+            _ => self.eval_branch(op),
+        }
+    }
+
+    /// Whether the map has the reverse-flow branch.
+    pub fn has_reverse(&self) -> bool {
+        self.reverse.is_some()
+    }
+
+    /// The reverse-flow branch (its lines and nodes are the solves at T < 0).
+    pub fn reverse_branch(&self) -> Option<&CavityMap> {
+        self.reverse.as_deref()
+    }
+
+    /// [`CavityMap::eval`] on this branch: the torque axis is `sign` × the input torque.
+    fn eval_branch(&self, op: &OperatingPoint) -> CavityResult {
         let Some(rho) = ideal_ratio(&self.design, op.theta) else {
             return CavityResult {
                 status: Status::InfeasibleGeometry,
@@ -581,7 +645,7 @@ impl CavityMap {
             ratio_ideal: rho,
             ..Default::default()
         };
-        let t = op.input_torque;
+        let t = self.sign * op.input_torque;
         if t <= 0.0 || op.input_speed <= 0.0 {
             res.status = Status::NoLoad;
             return res;
@@ -626,7 +690,7 @@ impl CavityMap {
         let ln_hertz = |ii: usize| {
             self.lines[line_index(ii, 0)]
                 .hertz_limit
-                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.ln())
+                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.abs().ln())
         };
         let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
         if lt >= ln_h {
@@ -699,12 +763,15 @@ impl CavityMap {
         res.status = Status::Ok;
         res.cr = cr;
         res.ratio = ratio;
-        res.input_torque = t;
-        res.efficiency = q / t;
-        res.output_torque = q / ratio;
+        // q is power out over the input speed along the flow: T_in η forward, |T_in| / η
+        // reversed.
+        let sign = self.sign;
+        res.input_torque = sign * t;
+        res.efficiency = if sign > 0.0 { q / t } else { t / q };
+        res.output_torque = sign * q / ratio;
         res.output_speed = ratio * op.input_speed;
-        res.input_power = t * op.input_speed;
-        res.output_power = q * op.input_speed;
+        res.input_power = sign * t * op.input_speed;
+        res.output_power = sign * q * op.input_speed;
         res
     }
 }
@@ -912,10 +979,11 @@ fn centred_slopes(y: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The Hermite data of one line. Nodes that are not usable (rare: above the boundary; past
-/// a Hertz limit the solved numbers are used) take the values of their neighbours for the
-/// slopes; [`CavityMap::eval`] reports their status.
-fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
+/// The Hermite data of one line (`sign` −1: the reverse branch, q = |T_in| / η). Nodes that
+/// are not usable (rare: above the boundary; past a Hertz limit the solved numbers are used)
+/// take the values of their neighbours for the slopes; [`CavityMap::eval`] reports their
+/// status.
+fn line_hermite(row: &[CavityResult], sign: f64) -> Vec<Hermite> {
     let n = row.len();
     let good = |r: &CavityResult| usable(r.status, r.cr, r.efficiency, r.ratio);
     let ok: Vec<usize> = (0..n).filter(|&k| good(&row[k])).collect();
@@ -941,7 +1009,14 @@ fn line_hermite(row: &[CavityResult]) -> Vec<Hermite> {
             .collect()
     };
     let lcr = value(&|r| to_slip(r.cr));
-    let lq = value(&|r| (r.input_torque * r.efficiency).max(1e-300).ln());
+    let lq = value(&|r| {
+        let q = if sign > 0.0 {
+            r.input_torque * r.efficiency
+        } else {
+            -r.input_torque / r.efficiency
+        };
+        q.max(1e-300).ln()
+    });
     let (dlcr, dlq) = (centred_slopes(&lcr), pchip_slopes(&lq));
     (0..n)
         .map(|k| Hermite {
@@ -1000,9 +1075,12 @@ pub fn map_node_columns() -> Vec<Column<MapNodes>> {
             r.line.ratio_ideal
         }),
         NodeColumn::num("input_speed", "rad/s", "input disk speed", |r| r.line.input_speed),
-        NodeColumn::num("input_torque", "N·m", "torque into ONE cavity", |r| {
-            r.node.input_torque
-        }),
+        NodeColumn::num(
+            "input_torque",
+            "N·m",
+            "torque into ONE cavity (negative: the reverse-flow branch)",
+            |r| r.node.input_torque,
+        ),
         NodeColumn::num(
             "boundary_torque",
             "N·m",
@@ -1046,8 +1124,14 @@ pub fn cavity_map_columns() -> &'static Table<MapNodes> {
 
 impl CavityMap {
     /// Every node of the map as a row, line by line (ratio node, then speed node), each line
-    /// from its boundary up.
+    /// from its boundary up; the reverse branch's after the driving one's (their torques
+    /// negative).
     pub fn node_rows(&self) -> impl Iterator<Item = NodeRow<'_>> + '_ {
+        self.branch_rows()
+            .chain(self.reverse.iter().flat_map(|r| r.branch_rows()))
+    }
+
+    fn branch_rows(&self) -> impl Iterator<Item = NodeRow<'_>> + '_ {
         self.lines().iter().enumerate().flat_map(move |(l, line)| {
             self.line_nodes(l)
                 .iter()
@@ -1077,13 +1161,97 @@ mod tests {
     use super::*;
     use std::sync::OnceLock;
 
-    /// The map of the paper's case a (Table 3, default vehicle), built once.
+    /// The map of the paper's design and default vehicle with the motor on the CVT input,
+    /// both branches (a p2 vehicle on a braking trace), built once.
     fn map() -> &'static CavityMap {
         static CELL: OnceLock<CavityMap> = OnceLock::new();
         CELL.get_or_init(|| {
-            let req = MapRequest::for_case(&LaunchCase::paper(Placement::None));
+            let mut req = MapRequest::for_case(&LaunchCase::paper(Placement::P2CvtInput));
+            assert!(!req.reverse, "the paper's launch never brakes");
+            req.reverse = true;
             CavityMap::build_all(&Solver::cpu(), &[req]).unwrap().remove(0)
         })
+    }
+
+    /// The reverse branch at its own nodes returns what the solver found there, with the
+    /// signs of reverse flow; between them it follows the solver within the map's error.
+    #[test]
+    fn reverse_branch_reproduces_the_solver() {
+        let m = map();
+        let rev = m.reverse_branch().expect("asked for");
+        assert!(m.solves() > rev.solves());
+        let mut checked = 0;
+        for (l, line) in rev.lines().iter().enumerate().step_by(5) {
+            assert!(line.boundary_torque < 0.0 || line.never.is_some());
+            for n in rev.line_nodes(l).iter().filter(|n| n.status == Status::Ok) {
+                let r = m.eval(&OperatingPoint {
+                    theta: line.theta,
+                    input_speed: line.input_speed,
+                    input_torque: n.input_torque,
+                    ..Default::default()
+                });
+                assert_eq!(r.status, Status::Ok);
+                assert!(n.input_torque < 0.0 && r.output_torque < 0.0 && r.input_power < 0.0);
+                assert!(
+                    r.efficiency > 0.0 && r.efficiency < 1.0,
+                    "line {l}: η {}",
+                    r.efficiency
+                );
+                assert!(r.cr < 0.0 && r.ratio > line.ratio_ideal, "line {l}: cr {}", r.cr);
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
+                assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
+                assert!(close(r.efficiency, n.efficiency), "line {l}");
+                assert!(close(r.ratio, n.ratio), "line {l}");
+                assert!(close(r.output_torque, n.output_torque), "line {l}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 50, "{checked} reverse nodes checked");
+        // Between the nodes (mid-cell in tilt, speed and load) against exact solves.
+        let d = *m.design();
+        let lim = d.theta_limit();
+        let mut ops = Vec::new();
+        for k in 0..40 {
+            let f = (k as f64 + 0.5) / 40.0;
+            ops.push(OperatingPoint {
+                theta: lim * (1.0 - 2.0 * ((f * 7.3) % 1.0)),
+                input_speed: 70.0 + 400.0 * ((f * 3.7) % 1.0),
+                input_torque: -m.torque_max() * (0.05 + 0.6 * f),
+                ..Default::default()
+            });
+        }
+        let jobs: Vec<Job> = ops.iter().map(|&point| Job { design: 0, point }).collect();
+        let exact = Solver::cpu().solve(&[d], &jobs).unwrap();
+        let mut both_ok = 0;
+        for (op, x) in ops.iter().zip(&exact) {
+            let r = m.eval(op);
+            if x.status != Status::Ok || r.status != Status::Ok {
+                continue;
+            }
+            both_ok += 1;
+            // The forward branch's error bands (docs/model.md, Cavity map): below 3 % slip
+            // tight; above it (heavy reverse loads next to the reduction limit, cr −6 to −8 %
+            // there) the slip changes steeply and the map is looser.
+            let (eta_tol, cr_tol, t_tol) = if x.cr.abs() < 0.03 {
+                (3e-4, 3e-2, 1e-3)
+            } else {
+                (5e-3, 0.15, 1.5e-2)
+            };
+            assert!(
+                (r.efficiency - x.efficiency).abs() < eta_tol,
+                "{op:?}: η {} vs {}",
+                r.efficiency,
+                x.efficiency
+            );
+            assert!(
+                (r.cr - x.cr).abs() <= cr_tol * x.cr.abs() + 1e-5,
+                "{op:?}: cr {} vs {}",
+                r.cr,
+                x.cr
+            );
+            assert!((r.output_torque / x.output_torque - 1.0).abs() < t_tol, "{op:?}");
+        }
+        assert!(both_ok >= 30, "{both_ok} of 40 mid-cell points ok on both");
     }
 
     #[test]
@@ -1161,7 +1329,7 @@ mod tests {
                     let r = m.eval(&op(t));
                     // Past a Hertz limit (heavy loads at the tilt limits): the limit's
                     // status, from the line's limit torque on, up to T_max.
-                    let hertz = m.lines()[0].hertz_limit.filter(|_| theta == lim);
+                    let hertz = hertz_limit(m.design(), theta, m.torque_max());
                     if r.status != Status::Ok && seen_ok {
                         let (t_h, st) = hertz.unwrap_or_else(|| {
                             panic!("θ {theta} ω {w}: {} at {t} N·m above the boundary", r.status)

@@ -106,6 +106,15 @@ impl Profile {
         }
     }
 
+    /// Whether the prescribed speed ever falls (a trace that brakes: a drive cycle, a CSV
+    /// table with decelerations).
+    pub fn brakes(&self) -> bool {
+        match self {
+            Profile::Table { speeds, .. } => speeds.windows(2).any(|v| v[1] < v[0]),
+            _ => false,
+        }
+    }
+
     /// Whether the speed is prescribed (false: the full-load launch computes it).
     pub fn is_prescribed(&self) -> bool {
         !matches!(self, Profile::FullLoad { .. })
