@@ -1,5 +1,6 @@
 //! Drive-cycle operation (docs/model.md, Drive cycles): standstill, overrun with regenerative
-//! and friction braking, the battery, fuel and CO2. On a 65 s slice of UDDS (its seconds
+//! and friction braking, regeneration through the cavity in reverse flow (p1, p2), the
+//! battery, fuel and CO2. On a 65 s slice of UDDS (its seconds
 //! 110-175: cruise at 50 km/h, a stop from it, 38 s at rest, a drive-off) on the exact cavity
 //! model at the cycle's own 1 s step: standstill and overrun steps make no cavity solve, so
 //! the slice costs a few hundred solves and the file stays fast in debug. Whole-cycle
@@ -41,7 +42,7 @@ fn case(placement: Placement, vehicle: Vehicle) -> LaunchCase {
     }
 }
 
-/// The cases: none, p3, p4, p2, none with stop-start, p4 with a small battery.
+/// The cases: none, p3, p4, p2, none with stop-start, p4 with a small battery, p1.
 fn outcomes() -> &'static [LaunchOutcome] {
     static OUT: OnceLock<Vec<LaunchOutcome>> = OnceLock::new();
     OUT.get_or_init(|| {
@@ -58,6 +59,7 @@ fn outcomes() -> &'static [LaunchOutcome] {
             case(Placement::P2CvtInput, v),
             case(Placement::None, stop_start),
             case(Placement::P4Wheels, small),
+            case(Placement::P1Engine, Vehicle::default()),
         ];
         run_launches(&Solver::cpu(), &cases).unwrap()
     })
@@ -69,6 +71,7 @@ const P4: usize = 2;
 const P2: usize = 3;
 const STOP_START: usize = 4;
 const SMALL_BATTERY: usize = 5;
+const P1: usize = 6;
 
 /// Eq. 24 and Eq. 28 written out from the vehicle file's constants (not the crate's
 /// functions): the wheel power (ℑ + M a) V + 4 I_w a V / r_w² [W] at speed `v`, acceleration
@@ -232,15 +235,123 @@ fn a_conventional_vehicle_has_no_electric_energy() {
     assert!(l100 > 2.0 && l100 < 20.0, "{l100} L/100 km");
 }
 
+/// A motor upstream of the CVT regenerates through the cavity (reverse power flow): the
+/// clutch closed, the cavity's input torque negative with its efficiency power out over power
+/// in along the flow, the engine motored at fuel cut-off; the regenerated energy is less than
+/// what the wheels gave up braking, the rest lost in the chain, the engine's friction and the
+/// brakes.
 #[test]
-fn a_motor_upstream_of_the_cvt_brakes_with_friction_only() {
-    let o = &outcomes()[P2];
-    let c = &o.summary.cycle;
-    assert_eq!(c.regeneration, Regeneration::FrictionOnlyPendingReverseFlow);
-    assert_eq!(c.regen_energy_j, 0.0);
-    assert!(c.brake_energy_j > 0.0);
-    // It still drives: the battery is drawn down.
-    assert!(c.delta_soc < 0.0);
+fn a_motor_upstream_of_the_cvt_regenerates_through_the_cavity() {
+    let veh = Vehicle::default();
+    for k in [P2, P1] {
+        let o = &outcomes()[k];
+        let c = &o.summary.cycle;
+        assert_eq!(c.regeneration, Regeneration::ThroughCavity);
+        let regen: Vec<_> = o
+            .series
+            .steps
+            .iter()
+            .filter(|r| r.phase == Phase::Regen)
+            .collect();
+        // The paper's motor turns up to 900 rpm: on the crank (p1) it regenerates only where
+        // the ratio control can hold the engine near idle (the stop's last seconds).
+        let least = if k == P1 { 2 } else { 5 };
+        assert!(regen.len() >= least, "{k}: {} regeneration steps", regen.len());
+        assert!((c.regen_time_s - regen.len() as f64).abs() < 1e-9);
+        for r in &regen {
+            assert_eq!(r.cavity_status.as_str(), "ok", "{k} t {}", r.time);
+            assert!(
+                r.cavity_torque < 0.0 && r.torque[1] < 0.0 && r.torque[2] < 0.0,
+                "{k} t {}",
+                r.time
+            );
+            assert!(
+                r.cvt_efficiency > 0.5 && r.cvt_efficiency < 1.0,
+                "{k} t {}",
+                r.time
+            );
+            assert!(
+                r.cr < 0.0,
+                "{k} t {}: cr {} (the output disk drives)",
+                r.time,
+                r.cr
+            );
+            assert!(r.loss_cvt > 0.0);
+            assert!(r.motor_torque < 0.0 && r.regen_power > 0.0);
+            assert!(r.motor_torque >= -r.motor_available_torque * (1.0 + 1e-9));
+            assert!(
+                r.clutch_slip.abs() < 1e-8,
+                "{k} t {}: the clutch is closed, slip {}",
+                r.time,
+                r.clutch_slip
+            );
+            assert_eq!(r.fuel_rate, 0.0, "{k} t {}: fuel cut-off", r.time);
+            assert!(r.engine_speed > 0.0);
+            let t_f = veh.engine.motoring_torque(r.engine_speed);
+            assert!(
+                (r.engine_torque + t_f).abs() <= 1e-9 * t_f,
+                "{k} t {}: engine motored",
+                r.time
+            );
+            assert!(r.wheel_torque_deficit.abs() <= 1e-6 * r.torque[7].abs().max(1.0));
+        }
+        let braking: f64 = o
+            .series
+            .steps
+            .windows(2)
+            .map(|w| 0.5 * ((-w[0].wheel_power).max(0.0) + (-w[1].wheel_power).max(0.0)))
+            .sum();
+        eprintln!(
+            "{:?}: {} regen steps, regenerated {:.0} J of {braking:.0} J braking, brakes {:.0} J",
+            o.summary.placement,
+            regen.len(),
+            c.regen_energy_j,
+            c.brake_energy_j
+        );
+        assert!(
+            c.regen_energy_j > 0.01 * braking,
+            "{k}: regenerated {} of {braking} J",
+            c.regen_energy_j
+        );
+        assert!(
+            c.regen_energy_j < braking,
+            "{k}: regenerated {} of {braking} J",
+            c.regen_energy_j
+        );
+        assert!(c.battery_energy_in_j > 0.0);
+    }
+}
+
+/// The map model's reverse branch carries the regeneration steps as the exact solves do.
+#[test]
+fn regeneration_on_the_map_matches_the_exact_model() {
+    let exact = &outcomes()[P2];
+    let map = run_launches(
+        &Solver::cpu(),
+        &[LaunchCase {
+            cavity: CavityModel::Map,
+            ..case(Placement::P2CvtInput, Vehicle::default())
+        }],
+    )
+    .unwrap()
+    .remove(0);
+    assert!(map.map.as_ref().is_some_and(|m| m.has_reverse()));
+    let (a, b) = (&exact.summary, &map.summary);
+    assert_eq!(a.cycle.regen_time_s, b.cycle.regen_time_s);
+    let rel = |x: f64, y: f64| (x - y).abs() / y.abs().max(1e-300);
+    assert!(
+        rel(b.cycle.regen_energy_j, a.cycle.regen_energy_j) < 1e-3,
+        "regen {} vs {}",
+        b.cycle.regen_energy_j,
+        a.cycle.regen_energy_j
+    );
+    assert!(
+        rel(b.fuel_g, a.fuel_g) < 1e-3,
+        "fuel {} vs {}",
+        b.fuel_g,
+        a.fuel_g
+    );
+    assert!((b.cycle.delta_soc - a.cycle.delta_soc).abs() < 1e-3 * a.cycle.delta_soc.abs().max(1e-3));
 }
 
 #[test]

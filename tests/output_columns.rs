@@ -219,6 +219,7 @@ fn launch_summary(d: &mut Distinct) -> LaunchSummary {
             regeneration: Regeneration::Motor,
             standstill_time_s: d.next(),
             overrun_time_s: d.next(),
+            regen_time_s: d.next(),
             engine_off_time_s: d.next(),
             gross_slip_time_s: d.next(),
             idle_fuel_g: d.next(),

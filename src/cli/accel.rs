@@ -293,8 +293,8 @@ fn print_summary(s: &tcvt::vehicle::LaunchSummary, halving: Option<&tcvt::vehicl
         c.regeneration.as_str()
     );
     println!(
-        "phases                  standstill {:.1} s, overrun {:.1} s, engine off {:.1} s, gross slip {:.1} s, idle fuel {:.2} g",
-        c.standstill_time_s, c.overrun_time_s, c.engine_off_time_s, c.gross_slip_time_s, c.idle_fuel_g
+        "phases                  standstill {:.1} s, overrun {:.1} s, regen through the cavity {:.1} s, engine off {:.1} s, gross slip {:.1} s, idle fuel {:.2} g",
+        c.standstill_time_s, c.overrun_time_s, c.regen_time_s, c.engine_off_time_s, c.gross_slip_time_s, c.idle_fuel_g
     );
     if let Some(h) = halving {
         println!(

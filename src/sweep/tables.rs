@@ -346,7 +346,7 @@ fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
         value(
             "regen_energy_j",
             "J",
-            "mechanical energy the motor regenerated (p1/p2: 0, no reverse flow yet)",
+            "mechanical energy the motor regenerated at its shaft (p1/p2: through the cavity)",
             |s| Some(s.cycle.regen_energy_j),
         ),
         value(

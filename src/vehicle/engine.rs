@@ -99,6 +99,26 @@ impl EngineData {
         a + f * (b - a)
     }
 
+    /// Friction torque of the engine motored at fuel cut-off [N·m, ≥ 0] at `omega` [rad/s]:
+    /// the Willans line of the fuel map (fuel rate linear in brake torque) through its two
+    /// lightest torque columns, extrapolated to zero fuel, T_f = f(T_0) / (df/dT) − T_0. The
+    /// default engine's map is built on a Willans line, so this returns its friction torque
+    /// 10 + 0.0025 rpm exactly (docs/model.md, Drive cycles).
+    pub fn motoring_torque(&self, omega: f64) -> f64 {
+        let ts = &self.fuel_map_torque;
+        if ts.len() < 2 {
+            return 0.0;
+        }
+        let (t0, t1) = (ts[0], ts[1]);
+        let (f0, f1) = (self.fuel_rate(omega, t0), self.fuel_rate(omega, t1));
+        let slope = (f1 - f0) / (t1 - t0);
+        if slope > 0.0 {
+            (f0 / slope - t0).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
     /// Largest power on the full-load curve [W] and its speed [rad/s].
     pub fn max_power(&self) -> (f64, f64) {
         let mut best = (0.0, self.idle_speed());
@@ -185,5 +205,17 @@ mod tests {
         let w_hi = ool.speed_for_power(60e3);
         assert!(w_lo >= e.idle_speed() && w_hi > w_lo);
         assert!(60e3 / w_hi <= e.full_load_torque_at(w_hi) + 1e-9);
+    }
+
+    /// The default map is a Willans line with friction torque 10 + 0.0025 rpm (data/vehicle.toml):
+    /// the motoring torque recovers it at the map's speeds (to the map's 4 printed digits).
+    #[test]
+    fn motoring_torque_is_the_willans_friction() {
+        let e = crate::vehicle::Vehicle::default().engine;
+        for rpm in [800.0, 2000.0, 3500.0, 6500.0] {
+            let t = e.motoring_torque(rpm_to_rad_s(rpm));
+            let want = 10.0 + 0.0025 * rpm;
+            assert!((t - want).abs() < 0.02 * want, "{rpm} rpm: {t} vs {want}");
+        }
     }
 }

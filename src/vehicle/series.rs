@@ -197,7 +197,9 @@ pub fn step_columns() -> Vec<Column<Series>> {
             "phase",
             "",
             "drive, standstill (clutch open, brakes hold, engine idles or is off), overrun \
-             (braking demand: clutch open, regeneration downstream of the CVT, friction brakes)",
+             (braking demand: clutch open, regeneration downstream of the CVT, friction brakes), \
+             regen (braking demand: clutch closed, the cavity in reverse flow, a p1/p2 motor \
+             regenerating, the engine motored at fuel cut-off, friction brakes for the rest)",
             |r: &StepRecord| r.phase.as_str().into(),
         ),
         Column::bool(

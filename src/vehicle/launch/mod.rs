@@ -49,7 +49,7 @@ use super::{Vehicle, VehicleError};
 use crate::batch::{Job, Solver};
 use crate::design::Design;
 use crate::physics::SlipGuess;
-use plan::{absorb, declutch, plan_query, wheel_side, Fixed, Mode, Plan};
+use plan::{absorb, coast, declutch, plan_query, regen_avail, wheel_side, Fixed, Mode, Plan};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use trace::TraceState;
@@ -314,13 +314,26 @@ impl CaseRun {
     }
 
     /// How a trace step closed in `Demand` mode must be rerun, if the powertrain could not
-    /// deliver it: with the engine at full load, or on what the chain delivered.
-    fn shortfall(&self, case: &LaunchCase, rec: &StepRecord, tol: f64) -> Option<Mode> {
+    /// deliver it: with the engine at full load, or on what the chain delivered; a
+    /// regeneration step the motor cannot take all of at its limit, or not at all with the
+    /// clutch open.
+    fn shortfall(&self, case: &LaunchCase, rec: &StepRecord, tol: f64) -> Option<Rerun> {
         if self.plan.mode != Mode::Demand || !case.profile.is_prescribed() {
             return None;
         }
+        if self.plan.phase == Phase::Regen {
+            // The cavity cannot carry the reversed demand, the engine's drag and the losses
+            // alone brake harder than asked (the motor would drive), or the motor has nothing
+            // to give at its speed: coast with the clutch open. A motor asked for more than
+            // its limit regenerates at it, the brakes taking the rest.
+            let cap = regen_avail(case, self.plan.limits, case.placement, rec.motor_speed);
+            if rec.cavity_status != crate::physics::Status::Ok || rec.motor_torque >= 0.0 || cap <= 0.0 {
+                return Some(Rerun::Coast);
+            }
+            return (rec.motor_torque < -cap * (1.0 + 1e-12)).then_some(Rerun::Solve(Mode::RegenLimited));
+        }
         if rec.engine_torque > rec.engine_full_load_torque * (1.0 + 1e-9) + 1e-9 {
-            return Some(Mode::FullLoad);
+            return Some(Rerun::Solve(Mode::FullLoad));
         }
         // The demand asks the cavity for a torque past its Hertz limits (docs/validity.md):
         // outside the model, not a state the powertrain can run in. Rerun at the engine's
@@ -330,10 +343,21 @@ impl CaseRun {
             rec.cavity_status,
             crate::physics::Status::HertzPressure | crate::physics::Status::HertzGeometry
         ) {
-            return Some(Mode::FullLoad);
+            return Some(Rerun::Solve(Mode::FullLoad));
         }
         let noise = step::torque_noise(self.plan.t9_req, tol);
-        (rec.wheel_torque_deficit > noise).then_some(Mode::Delivered)
+        (rec.wheel_torque_deficit > noise).then_some(Rerun::Close(Mode::Delivered))
+    }
+
+    /// Close the step again after a rerun: a regeneration step at the motor's limit whose
+    /// cavity cannot carry it coasts instead.
+    fn close_rerun(&mut self, case: &LaunchCase, tol: f64) -> StepRecord {
+        let rec = self.close(case, tol);
+        if self.plan.phase == Phase::Regen && rec.cavity_status != crate::physics::Status::Ok {
+            coast(case, &self.fixed, &mut self.plan, self.w_eng_prev);
+            return self.close(case, tol);
+        }
+        rec
     }
 
     /// Append a closed step and advance the speed along (or behind) the trace.
@@ -344,7 +368,7 @@ impl CaseRun {
         self.engine_was_on = rec.engine_on;
         self.w_eng_prev = rec.engine_speed;
         let p = &mut self.plan;
-        let limited = p.mode != Mode::Demand && case.profile.is_prescribed();
+        let limited = matches!(p.mode, Mode::FullLoad | Mode::Delivered) && case.profile.is_prescribed();
         // The chain-efficiency estimate learns from steps that met their demand only (a
         // limited step's delivered power is not what its demand asked for).
         let p_ss = rec.engine_power - rec.inertia_power_engine;
@@ -364,6 +388,16 @@ impl CaseRun {
             p => self.n as f64 * case.dt > p.duration() + 1e-9,
         };
     }
+}
+
+/// How a closed step is run again ([`CaseRun::shortfall`]).
+enum Rerun {
+    /// In this mode, with new cavity solves.
+    Solve(Mode),
+    /// In this mode on the cavity result it has.
+    Close(Mode),
+    /// With the clutch open (a regeneration step the motor cannot take).
+    Coast,
 }
 
 /// Whether each exact-model solve starts from the case's latest converged solution (the
@@ -388,7 +422,7 @@ fn iterate(
     let mut pending = Vec::with_capacity(which.len());
     for &i in which {
         let r = &mut runs[i];
-        if r.plan.phase != Phase::Drive {
+        if !r.plan.phase.clutch_closed() {
             // The clutch is open: no cavity solve, no map look-up.
             declutch(&cases[i], &r.fixed, &mut r.plan, r.w_eng_prev);
             continue;
@@ -424,7 +458,8 @@ fn iterate(
             let r = &mut runs[i];
             r.solves += 1;
             r.evaluations += res.evaluations as u64;
-            if next.is_some() {
+            // Warm starts are of forward solves (reverse flow is always bracketed).
+            if next.is_some() && res.input_torque > 0.0 {
                 r.warm = next;
             }
             if absorb(&r.fixed, &mut r.plan, res, tol_exact) {
@@ -522,12 +557,17 @@ pub fn run_launches_on(
             let (c, r) = (&cases[i], &mut runs[i]);
             let rec = r.close(c, case_tol(c, tol));
             match r.shortfall(c, &rec, case_tol(c, tol)) {
-                Some(Mode::FullLoad) => {
-                    r.plan.begin(Mode::FullLoad);
+                Some(Rerun::Solve(mode)) => {
+                    r.plan.begin(mode);
                     rerun.push(i);
                 }
-                Some(mode) => {
+                Some(Rerun::Close(mode)) => {
                     r.plan.mode = mode;
+                    let rec = r.close(c, case_tol(c, tol));
+                    r.commit(c, rec);
+                }
+                Some(Rerun::Coast) => {
+                    coast(c, &r.fixed, &mut r.plan, r.w_eng_prev);
                     let rec = r.close(c, case_tol(c, tol));
                     r.commit(c, rec);
                 }
@@ -537,7 +577,7 @@ pub fn run_launches_on(
         if !rerun.is_empty() {
             iterate(solver, &designs, cases, &mut runs, &rerun, tol)?;
             for &i in &rerun {
-                let rec = runs[i].close(&cases[i], case_tol(&cases[i], tol));
+                let rec = runs[i].close_rerun(&cases[i], case_tol(&cases[i], tol));
                 runs[i].commit(&cases[i], rec);
             }
         }

@@ -28,6 +28,11 @@ pub enum Mode {
     /// Keep the demand solve's cavity result and run on what reaches the wheels (a trace
     /// step whose cavity cannot carry the engine's share while the motor is saturated).
     Delivered,
+    /// A regeneration step through the cavity ([`Phase::Regen`]) whose motor would have to
+    /// absorb more than it can: the motor at its regenerative limit and the engine motored at
+    /// fuel cut-off fix the cavity's (reverse) input torque; the friction brakes take the rest
+    /// of the braking demand, so the trace is still met.
+    RegenLimited,
 }
 
 /// Everything fixed for one case.
@@ -84,7 +89,8 @@ pub(super) struct Plan {
     pub phase: Phase,
     /// What the battery allows the motor this step (mechanical power at its shaft).
     pub limits: PowerLimits,
-    /// Regenerative torques of a p3 / p4 motor in an overrun step [N·m] (≤ 0; 0 otherwise).
+    /// Regenerative torques of a p3 / p4 motor in an overrun step [N·m] (≤ 0; 0 otherwise; a
+    /// p1 / p2 motor regenerates through the cavity, [`Phase::Regen`]).
     pub regen3: f64,
     pub regen4: f64,
     /// The engine runs (false: stopped by stop-start at standstill).
@@ -266,7 +272,7 @@ pub(super) fn motor_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: 
 /// The largest braking torque [N·m, ≥ 0] the motor can regenerate at shaft speed `w` where it
 /// sits at `p` (its torque limit, the same as driving, within what the battery can take,
 /// `lim.regen`), else 0.
-fn regen_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
+pub(super) fn regen_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
     if case.placement == p {
         battery_capped(case.vehicle.motor.available_torque(w), lim.regen, w)
     } else {
@@ -304,11 +310,22 @@ pub(super) fn wheel_side(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
         let reflected = d.driveshaft_inertia * d.differential_efficiency * dw9
             / (d.differential_ratio * d.differential_ratio);
         if case.profile.is_prescribed() && p.t9_req + reflected < 0.0 && p.a_trace <= 0.0 {
-            // A braking demand of a trace that decelerates (or holds its speed downhill): the
-            // clutch opens, a motor downstream of the CVT regenerates, the friction brakes
-            // take the rest (docs/model.md, Drive cycles). A step that brakes only to fall
-            // back onto an accelerating trace (it ran ahead after a limited step) keeps the
-            // launch's Eq. 25 brake with the clutch engaged.
+            // A braking demand of a trace that decelerates (or holds its speed downhill): a
+            // motor upstream of the CVT regenerates through the cavity with the clutch closed
+            // (reverse power flow); otherwise the clutch opens, a motor downstream of the CVT
+            // regenerates, the friction brakes take the rest (docs/model.md, Drive cycles). A
+            // step that brakes only to fall back onto an accelerating trace (it ran ahead
+            // after a limited step) keeps the launch's Eq. 25 brake with the clutch engaged.
+            if regenerates_through_cavity(case, fx, p) {
+                p.phase = Phase::Regen;
+                p.t_brake = 0.0;
+                p.t8_req = p.t9_req;
+                let t7 = fx.diff.backward(p.t8_req);
+                p.t6_req = fx.shaft.backward(t7 + d.driveshaft_inertia * p.dw6);
+                p.p_down = 0.0;
+                p.p_est = 0.0;
+                return;
+            }
             p.phase = Phase::Overrun;
             overrun(case, fx, p);
             return;
@@ -332,12 +349,54 @@ pub(super) fn wheel_side(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
     }
 }
 
+/// Whether a braking step is first tried as regeneration through the cavity
+/// ([`Phase::Regen`]): a p1 / p2 motor, a battery that takes charge, and a driveshaft fast
+/// enough for the clutch to close with the engine at idle (Eq. 26). Whether the motor can
+/// take the step's braking is only known once the cavity answers (`CaseRun::shortfall`).
+fn regenerates_through_cavity(case: &LaunchCase, fx: &Fixed, p: &Plan) -> bool {
+    matches!(case.placement, Placement::P1Engine | Placement::P2CvtInput)
+        && p.limits.regen > 0.0
+        && p.w6 >= case.vehicle.driveline.rt_adq() * p.rho_lim_est * fx.w_idle
+}
+
+/// The engine's and the upstream motors' torques of a step whose input torque is fixed by
+/// them: (T_eng, T_m1, T_m2) [N·m] at engine speed `w_eng` and CVT input speed `w_in`. At full
+/// load the engine's full-load torque and the motor's available torque; regeneration at the
+/// motor's limit (`RegenLimited`) the engine motored at fuel cut-off (−T_f,
+/// [`crate::vehicle::engine::EngineData::motoring_torque`]) and the motor at −(its
+/// regenerative limit).
+pub(super) fn fixed_torques(case: &LaunchCase, p: &Plan, w_eng: f64, w_in: f64) -> (f64, f64, f64) {
+    let e = &case.vehicle.engine;
+    if p.mode == Mode::RegenLimited {
+        (
+            -e.motoring_torque(w_eng),
+            -regen_avail(case, p.limits, Placement::P1Engine, w_eng),
+            -regen_avail(case, p.limits, Placement::P2CvtInput, w_in),
+        )
+    } else {
+        (
+            e.full_load_torque_at(w_eng),
+            motor_avail(case, p.limits, Placement::P1Engine, w_eng),
+            motor_avail(case, p.limits, Placement::P2CvtInput, w_in),
+        )
+    }
+}
+
+/// Turn a regeneration step that the motor cannot take into an overrun step: the clutch
+/// opens, the friction brakes take the braking (the motor upstream of the CVT idles).
+pub(super) fn coast(case: &LaunchCase, fx: &Fixed, p: &mut Plan, w_eng_prev: f64) {
+    p.phase = Phase::Overrun;
+    p.mode = Mode::Demand;
+    overrun(case, fx, p);
+    declutch(case, fx, p, w_eng_prev);
+}
+
 /// The wheel side of a standstill or overrun step (clutch open, the engine's share zero): a
 /// motor downstream of the CVT regenerates what it can of the braking demand (p3 on the
 /// driveshaft, as far as the wheels then need no brake; p4 on the wheel shaft up to what is
 /// left), within its torque limit and what the battery takes; the friction brakes (Eq. 25)
-/// cover the rest. A motor upstream of the CVT (p1, p2) cannot regenerate until the cavity
-/// model has reverse power flow: friction brakes only.
+/// cover the rest. A motor upstream of the CVT (p1, p2) regenerates through the cavity
+/// instead ([`Phase::Regen`]); where it cannot, the friction brakes brake.
 fn overrun(case: &LaunchCase, fx: &Fixed, p: &mut Plan) {
     let d = &case.vehicle.driveline;
     p.t6_req = 0.0;
@@ -410,7 +469,11 @@ pub(super) fn plan_query(
         p.rho_target = p.rho_lim_est;
     } else {
         p.w5 = p.w6;
-        let w_des = if case.profile.is_prescribed() {
+        // Regenerating through the cavity the engine is motored: the ratio control takes it
+        // to idle (its lowest friction, and a p1 motor's speed range; docs/model.md).
+        let w_des = if p.phase == Phase::Regen {
+            fx.w_idle
+        } else if case.profile.is_prescribed() {
             fx.ool.speed_for_power(p.p_est)
         } else {
             fx.w_pmax
@@ -440,15 +503,12 @@ pub(super) fn plan_query(
         };
     }
     let w_in = d.input_reduction_ratio * p.w_eng;
-    if p.mode == Mode::FullLoad {
-        // The engine's full-load torque (and the motor's available torque at p1, p2) drive
-        // the cavity.
-        let e = &veh.engine;
+    if matches!(p.mode, Mode::FullLoad | Mode::RegenLimited) {
+        // The engine's full-load torque and the motor's available torque at p1, p2 drive the
+        // cavity; or, regenerating at the motor's limit, they brake it.
         let dw = (p.w_eng - w_eng_prev) / dt;
-        let t_eng = e.full_load_torque_at(p.w_eng);
-        let tm1 = motor_avail(case, p.limits, Placement::P1Engine, p.w_eng);
-        let t2 = t_eng + tm1 - e.inertia * dw;
-        let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w_in);
+        let (t_eng, tm1, tm2) = fixed_torques(case, p, p.w_eng, w_in);
+        let t2 = t_eng + tm1 - veh.engine.inertia * dw;
         p.t_c = (fx.ired.forward(t2) + tm2) / fx.nc;
     } else {
         let tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, p.w6).min(p.t6_req.max(0.0));
@@ -456,9 +516,12 @@ pub(super) fn plan_query(
         let t5 = t6c + d.clutch_dissipation * p.w5;
         p.t4_req = fx.ored.backward(t5);
         let per_cavity = p.t4_req / fx.nc;
+        // Reverse flow (regenerating through the cavity): the torques are negative and the
+        // input torque is the output's times the ratio times η.
+        let sign = if per_cavity < 0.0 { -1.0 } else { 1.0 };
         p.t_c = match step {
-            Some(s) if p.locked && !p.clamped => s[1].exp(),
-            _ if p.solved && p.last.status == Status::Ok && p.last.output_torque > 0.0 => {
+            Some(s) if p.locked && !p.clamped => sign * s[1].exp(),
+            _ if p.solved && p.last.status == Status::Ok && p.last.output_torque * per_cavity > 0.0 => {
                 p.t_c * per_cavity / p.last.output_torque
             }
             _ => {
@@ -469,7 +532,11 @@ pub(super) fn plan_query(
                 } else {
                     ideal_ratio(&case.design, p.theta).unwrap_or(fx.rho_min) * (1.0 - p.cr_est).max(1e-3)
                 };
-                per_cavity * rho / p.eff_est
+                if sign > 0.0 {
+                    per_cavity * rho / p.eff_est
+                } else {
+                    per_cavity * rho * p.eff_est
+                }
             }
         };
     }
@@ -498,7 +565,9 @@ pub(super) fn absorb(fx: &Fixed, p: &mut Plan, r: CavityResult, tol: f64) -> boo
     }
     let at_lim = (p.theta - fx.theta_lim).abs() < 1e-12;
     let old_rho_lim = p.rho_lim_est;
-    if at_lim {
+    // The reduction limit's ratio of forward flow (Eq. 26's clutch); reversed, the ratio is
+    // above the ideal one.
+    if at_lim && r.input_torque > 0.0 {
         p.rho_lim_est = r.ratio;
     }
     p.broyden = if p.mode == Mode::Demand
@@ -506,11 +575,11 @@ pub(super) fn absorb(fx: &Fixed, p: &mut Plan, r: CavityResult, tol: f64) -> boo
         && !p.clamped
         && r.ratio > 0.0
         && r.ratio_ideal > 0.0
-        && r.output_torque > 0.0
-        && p.t4_req > 0.0
-        && p.t_c > 0.0
+        && r.output_torque * p.t4_req > 0.0
+        && p.t_c * p.t4_req > 0.0
     {
-        let x = [r.ratio_ideal.ln(), p.t_c.ln()];
+        // In magnitudes: reverse flow has all three torques negative.
+        let x = [r.ratio_ideal.ln(), p.t_c.abs().ln()];
         let f = [
             (r.ratio / p.rho_target).ln(),
             (fx.nc * r.output_torque / p.t4_req).ln(),
@@ -519,7 +588,7 @@ pub(super) fn absorb(fx: &Fixed, p: &mut Plan, r: CavityResult, tol: f64) -> boo
     } else {
         None
     };
-    let torque_ok = p.mode == Mode::FullLoad
+    let torque_ok = matches!(p.mode, Mode::FullLoad | Mode::RegenLimited)
         || (fx.nc * r.output_torque - p.t4_req).abs() <= tol * p.t4_req.abs().max(1e-6);
     let ratio_ok = if p.locked && !p.clamped {
         (r.ratio - p.rho_target).abs() <= tol * p.rho_target

@@ -12,8 +12,14 @@
 //!   not `ok`), the engine covers what the cavity takes, the motor gives its available torque
 //!   and the acceleration follows from what reaches the wheels (a trace step whose cavity
 //!   cannot carry its share while the motor is saturated).
+//! - `RegenLimited`: a regeneration step through the cavity with the motor at its limit and
+//!   the engine motored; the friction brakes take the rest of the braking demand.
+//!
+//! In a regeneration step ([`Phase::Regen`], `Demand` mode) the braking demand is walked back
+//! through the closed clutch into the cavity (reverse flow); the engine, motored at fuel
+//! cut-off, gives −T_f and the p1 / p2 motor absorbs the rest.
 
-use super::plan::{motor_avail, Fixed, Mode, Plan};
+use super::plan::{fixed_torques, motor_avail, Fixed, Mode, Plan};
 use super::LaunchCase;
 use crate::physics::Status;
 use crate::vehicle::motor::Placement;
@@ -34,17 +40,28 @@ pub enum Phase {
     /// (p3, p4) regenerates within its limits and the battery's, the friction brakes take
     /// the rest; the engine idles; the cavity is not asked (`no_load`).
     Overrun,
+    /// A braking demand regenerated through the cavity: the clutch closed, the cavity in
+    /// reverse power flow (the output disk driving), the p1 / p2 motor regenerating within
+    /// its limits and the battery's, the engine motored at fuel cut-off (no fuel), the
+    /// friction brakes taking what the motor cannot.
+    Regen,
 }
 
 impl Phase {
-    pub const ALL: [Phase; 3] = [Phase::Drive, Phase::Standstill, Phase::Overrun];
+    pub const ALL: [Phase; 4] = [Phase::Drive, Phase::Standstill, Phase::Overrun, Phase::Regen];
 
     pub fn as_str(self) -> &'static str {
         match self {
             Phase::Drive => "drive",
             Phase::Standstill => "standstill",
             Phase::Overrun => "overrun",
+            Phase::Regen => "regen",
         }
+    }
+
+    /// The clutch is closed (or slipping, Eq. 26) and the cavity carries the step's torque.
+    pub fn clutch_closed(self) -> bool {
+        matches!(self, Phase::Drive | Phase::Regen)
     }
 }
 
@@ -240,6 +257,8 @@ struct Downstream {
     t9: f64,
     tm3: f64,
     tm4: f64,
+    /// Friction brake torque at the wheels [N·m].
+    brake: f64,
     /// Torque the motor's shaft asked for, where the motor sits downstream (∞: forward).
     needed: f64,
 }
@@ -277,10 +296,8 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
     let e = &veh.engine;
     let w2 = p.w_eng;
     let w3 = veh.driveline.input_reduction_ratio * w2;
-    if p.mode == Mode::FullLoad {
-        let t_eng = e.full_load_torque_at(w2);
-        let tm1 = motor_avail(case, p.limits, Placement::P1Engine, w2);
-        let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w3);
+    if matches!(p.mode, Mode::FullLoad | Mode::RegenLimited) {
+        let (t_eng, tm1, tm2) = fixed_torques(case, p, w2, w3);
         let t2 = t_eng + tm1 - e.inertia * dw_eng;
         return Upstream {
             w2,
@@ -293,8 +310,33 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
             needed: f64::INFINITY,
         };
     }
+    if p.phase == Phase::Regen {
+        // Reverse flow: the engine, motored at fuel cut-off, gives −T_f (and its inertia's
+        // power); the motor absorbs what the cavity delivers beyond that.
+        let t_eng = -e.motoring_torque(w2);
+        let (t2, tm1, tm2) = match case.placement {
+            Placement::P1Engine => {
+                let t2 = fx.ired.backward(cav.t3);
+                (t2, t2 + e.inertia * dw_eng - t_eng, 0.0)
+            }
+            _ => {
+                let t2 = t_eng - e.inertia * dw_eng;
+                (t2, 0.0, cav.t3 - fx.ired.forward(t2))
+            }
+        };
+        return Upstream {
+            w2,
+            w3,
+            t2,
+            t3_in: cav.t3 - tm2,
+            t_eng,
+            tm1,
+            tm2,
+            needed: tm1 + tm2,
+        };
+    }
     // The engine covers what the cavity takes, after the motor's share (with the clutch open
-    // the motor upstream of the CVT idles: nothing to drive, no reverse flow to regenerate).
+    // the motor upstream of the CVT idles).
     let drive = p.phase == Phase::Drive;
     let need2 = if drive { cav.t3.max(0.0) } else { 0.0 };
     let tm2 = motor_avail(case, p.limits, Placement::P2CvtInput, w3).min(need2);
@@ -328,12 +370,12 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
     let w6 = p.w6;
     // An open clutch (standstill, overrun) carries nothing and drags nothing.
     let drive = p.phase == Phase::Drive;
-    let t6c = if drive {
+    let t6c = if p.phase.clutch_closed() {
         t5 - d.clutch_dissipation * cav.w5
     } else {
         0.0
     };
-    if p.mode == Mode::Demand {
+    if matches!(p.mode, Mode::Demand | Mode::RegenLimited) {
         let need3 = if drive { (p.t6_req - t6c).max(0.0) } else { 0.0 };
         let tm3 = if drive {
             motor_avail(case, p.limits, Placement::P3Driveshaft, w6).min(need3)
@@ -350,6 +392,13 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
             p.regen4
         };
         let t8 = t8d + tm4;
+        // Regenerating at the motor's limit, the friction brakes take what the chain does
+        // not.
+        let brake = if p.mode == Mode::RegenLimited {
+            (t8 - p.t9_req).max(0.0)
+        } else {
+            p.t_brake
+        };
         return Downstream {
             a: p.a,
             dw6: p.dw6,
@@ -359,9 +408,10 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
             t7,
             t8d,
             t8,
-            t9: t8 - p.t_brake,
+            t9: t8 - brake,
             tm3,
             tm4,
+            brake,
             needed: match case.placement {
                 Placement::P3Driveshaft => need3,
                 Placement::P4Wheels => need4,
@@ -408,6 +458,7 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
         t9: t8,
         tm3,
         tm4,
+        brake: 0.0,
         needed: f64::INFINITY,
     }
 }
@@ -464,7 +515,7 @@ pub(super) fn close_step(
         cvt_efficiency: p.last.efficiency,
         cavity_torque: p.t_c,
         // An open clutch slips fully.
-        clutch_slip: if p.phase != Phase::Drive {
+        clutch_slip: if !p.phase.clutch_closed() {
             1.0
         } else if w5 > 0.0 {
             1.0 - w6 / w5
@@ -491,7 +542,7 @@ pub(super) fn close_step(
         },
         phase: p.phase,
         engine_on: p.engine_on,
-        brake_torque: if p.mode == Mode::Demand { p.t_brake } else { 0.0 },
+        brake_torque: dn.brake,
         wheel_power: dn.t9 * w8,
         wheel_torque_deficit: if case.profile.is_prescribed() {
             p.t9_req - dn.t9
@@ -570,7 +621,7 @@ fn step_status(case: &LaunchCase, p: &Plan, rec: &StepRecord, iteration_tol: f64
         // A trace step closed on what the chain delivers is limited by construction.
         Mode::Delivered => s = StepStatus::UnmetDemand,
         Mode::FullLoad if case.profile.is_prescribed() => s = StepStatus::EngineOverload,
-        Mode::FullLoad => {}
+        Mode::FullLoad | Mode::RegenLimited => {}
     }
     if rec.engine_speed > e.max_speed() * (1.0 + 1e-9) {
         s = StepStatus::EngineOverspeed;

@@ -29,9 +29,11 @@ pub enum Regeneration {
     /// The motor sits downstream of the CVT (p3, p4): it regenerates, within its torque
     /// limit and what the battery takes; the friction brakes take the rest.
     Motor,
-    /// The motor sits upstream of the CVT (p1, p2): regenerating through the cavity needs
-    /// reverse power flow, which the cavity model does not have yet; friction brakes only.
-    FrictionOnlyPendingReverseFlow,
+    /// The motor sits upstream of the CVT (p1, p2): it regenerates through the cavity in
+    /// reverse power flow with the clutch closed and the engine motored at fuel cut-off,
+    /// within its limits and the battery's; the friction brakes take the rest (and all of it
+    /// where the clutch cannot close, docs/model.md, Drive cycles).
+    ThroughCavity,
     /// No motor: friction brakes only.
     NoMotor,
 }
@@ -40,7 +42,7 @@ impl Regeneration {
     pub fn of(p: Placement) -> Regeneration {
         match p {
             Placement::P3Driveshaft | Placement::P4Wheels => Regeneration::Motor,
-            Placement::P1Engine | Placement::P2CvtInput => Regeneration::FrictionOnlyPendingReverseFlow,
+            Placement::P1Engine | Placement::P2CvtInput => Regeneration::ThroughCavity,
             Placement::None => Regeneration::NoMotor,
         }
     }
@@ -48,7 +50,7 @@ impl Regeneration {
     pub fn as_str(self) -> &'static str {
         match self {
             Regeneration::Motor => "motor",
-            Regeneration::FrictionOnlyPendingReverseFlow => "friction_only_pending_reverse_flow",
+            Regeneration::ThroughCavity => "through_cavity",
             Regeneration::NoMotor => "no_motor",
         }
     }
@@ -81,12 +83,14 @@ pub struct CycleResults {
     /// dissipated [J].
     pub regen_energy_j: f64,
     pub brake_energy_j: f64,
-    /// How the vehicle brakes: motor (p3, p4), friction_only_pending_reverse_flow (p1, p2:
-    /// the cavity model has no reverse power flow yet), no_motor.
+    /// How the vehicle brakes: motor (p3, p4, downstream of the CVT), through_cavity (p1, p2:
+    /// reverse power flow through the cavity), no_motor.
     pub regeneration: Regeneration,
     /// Time in each phase [s] (steps × dt) and with the engine off (stop-start).
     pub standstill_time_s: f64,
     pub overrun_time_s: f64,
+    /// Time regenerating through the cavity (phase `regen`) [s].
+    pub regen_time_s: f64,
     pub engine_off_time_s: f64,
     /// Time the cavity was in gross (mass) slip [s] (steps × dt).
     pub gross_slip_time_s: f64,
@@ -396,7 +400,7 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
         inertia_energy_j: inertia,
         energy_residual_j: last.engine_energy + last.motor_energy - last.wheel_energy - loss - inertia,
         gross_slip_steps: count(&|r| r.cavity_status == Status::GrossSlip),
-        cavity_not_ok_steps: count(&|r| r.phase == Phase::Drive && r.cavity_status != Status::Ok),
+        cavity_not_ok_steps: count(&|r| r.phase.clutch_closed() && r.cavity_status != Status::Ok),
         engine_overload_steps: overload,
         engine_overspeed_steps: overspeed,
         unmet_demand_steps: unmet,
@@ -448,6 +452,7 @@ fn cycle_results(case: &LaunchCase, s: &[StepRecord]) -> CycleResults {
         regeneration: Regeneration::of(case.placement),
         standstill_time_s: time(&|r| r.phase == Phase::Standstill),
         overrun_time_s: time(&|r| r.phase == Phase::Overrun),
+        regen_time_s: time(&|r| r.phase == Phase::Regen),
         engine_off_time_s: time(&|r| !r.engine_on),
         gross_slip_time_s: time(&|r| r.cavity_status == Status::GrossSlip),
         idle_fuel_g: integ(&|r| if r.phase == Phase::Drive { 0.0 } else { r.fuel_rate }),
