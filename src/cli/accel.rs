@@ -28,8 +28,9 @@ pub struct AccelArgs {
     pub placement: String,
     /// Speed profile: `paper` (0 → 27.8 m/s in 25 s), `full-load` (time to 100 km/h),
     /// `cycle:NAME` (a standard drive cycle: wltc_3b, udds, hwfet, us06; 1 Hz; standstill,
-    /// friction brakes and regeneration downstream of the CVT, battery state of charge,
-    /// fuel in L/100 km and CO2 in g/km in the summary), or `csv:FILE` (columns time_s [s]
+    /// friction brakes, regeneration by the motor (p3/p4 downstream of the CVT, p1/p2
+    /// through the cavity in reverse flow), battery state of charge, fuel in L/100 km and
+    /// CO2 in g/km in the summary), or `csv:FILE` (columns time_s [s]
     /// and speed_mps [m/s] or speed_kmh [km/h], or FASTSim's cycSecs, cycMps).
     #[arg(long, default_value = "paper")]
     pub profile: String,

@@ -263,7 +263,7 @@ fn launch_metrics(l: &str, i: usize) -> Vec<Column<Designs>> {
         value(
             "cvt_efficiency_mean",
             "-",
-            "cavity energy efficiency over ok steps (null: none)",
+            "cavity energy efficiency over ok steps, powers along each step's flow (null: none)",
             |s| s.cvt_efficiency_mean,
         ),
         value(

@@ -338,11 +338,19 @@ pub fn summarize(case: &LaunchCase, ts: &TimeSeries, solves: u64, map_solves: u6
                 .map(|r| r.cr),
         )
     });
-    // CVT energy efficiency over ok steps (rectangle rule on the steps' powers).
+    // CVT energy efficiency over ok steps (rectangle rule on the steps' powers), each step's
+    // power in and out along its flow (reversed, the output disk gives and the input disk
+    // takes).
     let (mut e_in, mut e_out) = (0.0, 0.0);
     for r in s.iter().filter(ok) {
-        e_in += r.torque[1] * r.omega[1];
-        e_out += r.torque[2] * r.omega[2];
+        let (p3, p4) = (r.torque[1] * r.omega[1], r.torque[2] * r.omega[2]);
+        if p3 >= 0.0 {
+            e_in += p3;
+            e_out += p4;
+        } else {
+            e_in -= p4;
+            e_out -= p3;
+        }
     }
     let time_to_100 = s
         .windows(2)
