@@ -163,8 +163,6 @@ const DESIGN_ROW_BYTES: f64 = 220.0;
 const LAUNCH_ROW_BYTES: f64 = 210.0;
 /// Cavity solves per launch time step (the ratio/torque iteration, docs/launch.md: 4-6).
 const LAUNCH_ITERATIONS: f64 = 5.0;
-/// Duration assumed for `full_load_100kmh` in the estimate [s] (the paper's car: ≈ 8-12 s).
-const FULL_LOAD_ESTIMATE_S: f64 = 12.0;
 
 /// How often a progress line goes to stderr when it is not a terminal (a log file).
 const LOG_LINE_EVERY: Duration = Duration::from_secs(10);
@@ -425,7 +423,8 @@ struct DryRunPlan {
 impl DryRunPlan {
     fn new(spec: &SweepSpec, args: &SweepArgs) -> Self {
         let ppd = spec.grid.points();
-        let chunk = args.chunk.unwrap_or_else(|| default_chunk(ppd));
+        let launch_steps = spec.launch_steps_per_design();
+        let chunk = args.chunk.unwrap_or_else(|| default_chunk(ppd, launch_steps));
         let layout = Layout::new(spec, args.limit, chunk);
         let (own_chunks, own_designs) = layout.owned(args.shard);
         let pt_factor: u64 = spec
@@ -435,26 +434,6 @@ impl DryRunPlan {
             .map(|a| a.values.len() as u64)
             .product::<u64>()
             .max(1);
-        // Launches: the full-load launch is taken as FULL_LOAD_ESTIMATE_S long (it stops at
-        // 100 km/h).
-        let launch_steps: f64 = spec
-            .launches
-            .iter()
-            .map(|l| {
-                let secs = if l == "full_load_100kmh" {
-                    FULL_LOAD_ESTIMATE_S
-                } else {
-                    sweep::spec::launch_profile(l).map_or(0.0, |p| p.duration())
-                };
-                // Drive cycles run at their traces' own step.
-                let dt = if sweep::spec::is_cycle(l) {
-                    sweep::spec::CYCLE_DT
-                } else {
-                    spec.launch_dt
-                };
-                (secs / dt).floor() + 1.0
-            })
-            .sum();
         DryRunPlan {
             solves: own_designs.div_ceil(pt_factor) * ppd as u64,
             layout,

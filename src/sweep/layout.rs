@@ -77,9 +77,22 @@ impl Shard {
     }
 }
 
-/// Chunk size giving about 4096 cavity solves per chunk.
-pub fn default_chunk(points_per_design: usize) -> u64 {
-    (4096 / points_per_design.max(1) as u64).clamp(1, 65_536)
+/// Time-series rows a chunk's launches may hold at once: a chunk's launches stay in memory
+/// until the chunk is written (about 1 kB a row, so ~200 MB).
+pub const LAUNCH_ROWS_PER_CHUNK: f64 = 200_000.0;
+
+/// Chunk size giving about 4096 cavity solves per chunk, and at most
+/// [`LAUNCH_ROWS_PER_CHUNK`] launch time steps (`launch_steps` per design: a drive-cycle
+/// sweep's chunks are smaller, which bounds its memory; maps are shared within a chunk, so
+/// smaller chunks rebuild a cavity's map more often but give the same results).
+pub fn default_chunk(points_per_design: usize, launch_steps: f64) -> u64 {
+    let by_solves = 4096 / points_per_design.max(1) as u64;
+    let by_rows = if launch_steps > 0.0 {
+        (LAUNCH_ROWS_PER_CHUNK / launch_steps) as u64
+    } else {
+        u64::MAX
+    };
+    by_solves.min(by_rows).clamp(1, 65_536)
 }
 
 /// How a sweep is cut into chunks.

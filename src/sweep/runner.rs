@@ -282,7 +282,8 @@ fn check_layout(spec: &SweepSpec, opts: &RunOptions, inputs: Inputs) -> Result<L
     let layout = Layout::new(
         spec,
         opts.limit,
-        opts.chunk.unwrap_or_else(|| default_chunk(spec.grid.points())),
+        opts.chunk
+            .unwrap_or_else(|| default_chunk(spec.grid.points(), spec.launch_steps_per_design())),
     );
     let now = LayoutFile::new(spec, &layout, inputs);
     // Another shard may have written it first: then it must be the same layout.

@@ -1636,7 +1636,28 @@ fn count_designs(ctx: &Ctx, axes: &[Axis], sample: Option<SampleSpec>) -> Result
     Ok((discrete, total))
 }
 
+/// Duration assumed for `full_load_100kmh` in estimates [s] (the paper's car: ≈ 8-12 s; it
+/// stops at 100 km/h).
+pub const FULL_LOAD_ESTIMATE_S: f64 = 12.0;
+
 impl SweepSpec {
+    /// Time steps of one design's launches, all requested profiles (drive cycles at their
+    /// traces' own [`CYCLE_DT`]; the full-load launch taken as [`FULL_LOAD_ESTIMATE_S`]).
+    pub fn launch_steps_per_design(&self) -> f64 {
+        self.launches
+            .iter()
+            .map(|l| {
+                let secs = if l == "full_load_100kmh" {
+                    FULL_LOAD_ESTIMATE_S
+                } else {
+                    launch_profile(l).map_or(0.0, |p| p.duration())
+                };
+                let dt = if is_cycle(l) { CYCLE_DT } else { self.launch_dt };
+                (secs / dt).floor() + 1.0
+            })
+            .sum()
+    }
+
     /// Load and check a sweep file.
     pub fn load(path: &Path) -> Result<SweepSpec, SpecError> {
         let text = fields::read_text(path)?;
