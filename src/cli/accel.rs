@@ -8,7 +8,7 @@ use tcvt::batch::{BackendChoice, Solver};
 use tcvt::design::Design;
 use tcvt::vehicle::cavity_map::write_map;
 use tcvt::vehicle::launch::{run_launches, step_halving, CavityModel, LaunchCase, LaunchName};
-use tcvt::vehicle::plot::{write_figures, Labeled};
+use tcvt::vehicle::plot::{write_figures, FigureSet, Labeled};
 use tcvt::vehicle::series::write_series;
 use tcvt::vehicle::{Placement, Profile, Vehicle};
 
@@ -185,7 +185,8 @@ pub fn run(args: AccelArgs) -> Result<()> {
                 series: &o.series,
             })
             .collect();
-        files.extend(write_figures(&args.out, &vehicle.engine, &labeled)?);
+        let set = FigureSet::for_profile(&profile, &args.profile);
+        files.extend(write_figures(&args.out, &vehicle.engine, &set, &labeled)?);
     }
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);

@@ -486,6 +486,8 @@ pub enum Swatch {
     },
     /// A ring (points with warnings).
     Ring(RGBColor),
+    /// A filled box with a thin black outline (the runs of a [`Strip`]).
+    Box(RGBColor),
 }
 
 /// Height a legend of `items` needs at `width` pixels.
@@ -558,6 +560,15 @@ pub fn legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, items: &[(Swatc
             Swatch::Ring(c) => area
                 .draw(&Circle::new((x + 12, cy), 5, c.stroke_width(2)))
                 .map_err(e2s)?,
+            Swatch::Box(c) => {
+                area.draw(&Rectangle::new([(x, cy - 7), (x + 24, cy + 7)], c.filled()))
+                    .map_err(e2s)?;
+                area.draw(&Rectangle::new(
+                    [(x, cy - 7), (x + 24, cy + 7)],
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(e2s)?;
+            }
         }
         area.draw(&Text::new(
             text.clone(),
@@ -580,19 +591,54 @@ pub struct Series {
 }
 
 /// One panel: its y label (with the unit) and, per series, its points.
+#[derive(Default)]
 pub struct Panel {
     pub y_desc: String,
     pub lines: Vec<Vec<(f64, Option<f64>)>>,
+    /// Lines drawn under the series in their own style (e.g. the speed a drive cycle asks
+    /// for under the speeds achieved); named in [`LinePanels::legend_extra`].
+    pub guides: Vec<Guide>,
 }
 
-/// Panels stacked vertically over one x axis, the legend in a strip under the title.
+/// A line of a panel that is not one of the figure's series.
+pub struct Guide {
+    pub color: RGBColor,
+    pub width: u32,
+    pub points: Vec<(f64, Option<f64>)>,
+}
+
+/// A band under the line panels on the same x axis: one row per series, each row a run
+/// of coloured spans (x from, x to, colour), e.g. a drive cycle's phases or the cavity's
+/// status over time. `title` is written over the band, each row's label left of it.
+pub struct Strip {
+    pub title: String,
+    pub rows: Vec<StripRow>,
+}
+
+pub struct StripRow {
+    pub label: String,
+    pub runs: Vec<(f64, f64, RGBColor)>,
+}
+
+/// Panels stacked vertically over one x axis, the legend in a strip under the title
+/// (the series, then `legend_extra`), and any [`Strip`]s under the panels.
+#[derive(Default)]
 pub struct LinePanels {
     pub title: String,
     pub x_desc: String,
     pub series: Vec<Series>,
     pub panels: Vec<Panel>,
     pub size: (u32, u32),
+    pub legend_extra: Vec<(Swatch, String)>,
+    pub strips: Vec<Strip>,
 }
+
+/// Pixel height of a strip of `rows` rows: its title line, the rows, a margin.
+pub fn strip_height(rows: usize) -> u32 {
+    LABEL_PX + 10 + STRIP_ROW_PX * rows.max(1) as u32 + 6
+}
+
+const STRIP_ROW_PX: u32 = 18;
 
 impl Figure for LinePanels {
     fn size(&self) -> (u32, u32) {
@@ -606,24 +652,44 @@ impl Figure for LinePanels {
             .series
             .iter()
             .map(|s| (Swatch::Line(s.color), s.label.clone()))
+            .chain(self.legend_extra.iter().cloned())
             .collect();
         let lh = legend_height(&rest, &items, self.size.0);
         let (leg, rest) = rest.split_vertically(lh);
         legend(&leg, &items)?;
-        let x_all = self
-            .panels
-            .iter()
-            .flat_map(|p| p.lines.iter().flatten().map(|(x, _)| *x));
+        let x_all = self.panels.iter().flat_map(|p| {
+            p.lines
+                .iter()
+                .flatten()
+                .chain(p.guides.iter().flat_map(|g| &g.points))
+                .map(|(x, _)| *x)
+        });
         let (x0, x1) = finite_range(x_all).unwrap_or((0.0, 1.0));
         let x_range = if x1 > x0 { x0..x1 } else { padded(x0, x1, 0.0) };
-        // The last panel carries the x labels: give it their height on top of an equal share.
+        // Row labels of the strips sit in the left label area: make it wide enough.
+        let label_style = ("sans-serif", LABEL_PX).into_text_style(root);
+        let row_label_w = self
+            .strips
+            .iter()
+            .flat_map(|s| &s.rows)
+            .map(|r| {
+                let est = root.estimate_text_size(&r.label, &label_style).map_or(0, |(w, _)| w);
+                est.max((0.6 * LABEL_PX as f64 * r.label.chars().count() as f64) as u32) + 14
+            })
+            .max()
+            .unwrap_or(0);
+        let left = 80u32.max(row_label_w);
+        // The last panel (or strip) carries the x labels: give it their height on top of an
+        // equal share; strips get their own fixed height.
+        let xl = 50u32;
+        let strips_h: u32 = self.strips.iter().map(|s| strip_height(s.rows.len())).sum();
         let n = self.panels.len().max(1) as u32;
         let (_, h) = rest.dim_in_pixel();
-        let xl = 50u32;
-        let each = h.saturating_sub(xl) / n;
+        let each = h.saturating_sub(xl + strips_h) / n;
         let mut area = rest;
+        let blocks = self.panels.len() + self.strips.len();
         for (k, p) in self.panels.iter().enumerate() {
-            let last = k + 1 == self.panels.len();
+            let last = k + 1 == blocks;
             let this = if last {
                 area.clone()
             } else {
@@ -631,7 +697,12 @@ impl Figure for LinePanels {
                 area = below;
                 this
             };
-            let vals = p.lines.iter().flatten().filter_map(|(_, y)| *y);
+            let vals = p
+                .lines
+                .iter()
+                .flatten()
+                .chain(p.guides.iter().flat_map(|g| &g.points))
+                .filter_map(|(_, y)| *y);
             let (lo, hi) = finite_range(vals).unwrap_or((0.0, 1.0));
             let (lo, hi) = (lo.min(0.0), hi.max(0.0));
             let y = padded(lo, hi, 0.05);
@@ -639,21 +710,193 @@ impl Figure for LinePanels {
             let frame = Frame {
                 top: 6,
                 right: 24,
-                left_labels: 80,
+                left_labels: left,
                 bottom_labels: if last { xl } else { 8 },
             };
             let mut ch = chart(&this, frame, x_range.clone(), y)?;
             mesh(&mut ch, last.then_some(self.x_desc.as_str()), &p.y_desc, true)?;
+            let px = ch.plotting_area().dim_in_pixel().0 as usize;
+            let mut draw = |pts: &[(f64, Option<f64>)], style: ShapeStyle| -> DrawResult {
+                for seg in segments(pts) {
+                    let seg = decimate(&seg, &x_range, px.max(1));
+                    for run in stroke_runs(&seg, |p| ch.backend_coord(p)) {
+                        ch.draw_series(LineSeries::new(run, style)).map_err(e2s)?;
+                    }
+                }
+                Ok(())
+            };
+            for g in &p.guides {
+                draw(&g.points, g.color.stroke_width(g.width))?;
+            }
             for (si, pts) in p.lines.iter().enumerate() {
                 let color = self.series.get(si).map_or(BLACK, |s| s.color);
-                for seg in segments(pts) {
-                    ch.draw_series(LineSeries::new(seg, color.stroke_width(2)))
-                        .map_err(e2s)?;
-                }
+                draw(pts, color.stroke_width(2))?;
             }
+        }
+        for (k, s) in self.strips.iter().enumerate() {
+            let last = self.panels.len() + k + 1 == blocks;
+            let this = if last {
+                area.clone()
+            } else {
+                let (this, below) = area.split_vertically(strip_height(s.rows.len()));
+                area = below;
+                this
+            };
+            draw_strip(&this, s, x_range.clone(), left, if last { xl } else { 6 }, last.then_some(self.x_desc.as_str()))?;
         }
         Ok(())
     }
+}
+
+/// One [`Strip`] on `area`: its title over the band, one row per entry (label on the left,
+/// outlined), x tick labels and `x_desc` when it is the last block.
+fn draw_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    strip: &Strip,
+    x: Range<f64>,
+    left: u32,
+    bottom: u32,
+    x_desc: Option<&str>,
+) -> DrawResult {
+    let rows = strip.rows.len().max(1);
+    let top = LABEL_PX + 10;
+    let frame = Frame {
+        top,
+        right: 24,
+        left_labels: left,
+        bottom_labels: bottom,
+    };
+    let mut ch = chart(area, frame, x.clone(), 0.0..rows as f64)?;
+    let (w, _) = ch.plotting_area().dim_in_pixel();
+    let f = |v: &f64| fmt_tick(*v);
+    let none = |_: &f64| String::new();
+    let mut m = ch.configure_mesh();
+    m.disable_mesh()
+        .y_labels(0)
+        .x_labels(x_label_count(w))
+        .label_style(("sans-serif", LABEL_PX))
+        .axis_desc_style(("sans-serif", DESC_PX));
+    match x_desc {
+        Some(d) => {
+            m.x_label_formatter(&f).x_desc(d);
+        }
+        None => {
+            m.x_label_formatter(&none);
+        }
+    }
+    m.draw().map_err(e2s)?;
+    // Row k from the top: y in [rows − k − 1, rows − k].
+    for (k, row) in strip.rows.iter().enumerate() {
+        let (y0, y1) = ((rows - k - 1) as f64, (rows - k) as f64);
+        ch.draw_series(row.runs.iter().map(|&(a, b, c)| {
+            Rectangle::new([(a, y0 + 0.08), (b, y1 - 0.08)], c.filled())
+        }))
+        .map_err(e2s)?;
+        ch.draw_series(std::iter::once(Rectangle::new(
+            [(x.start, y0 + 0.08), (x.end, y1 - 0.08)],
+            RGBColor(90, 90, 90).stroke_width(1),
+        )))
+        .map_err(e2s)?;
+        let (px, py) = ch.backend_coord(&(x.start, 0.5 * (y0 + y1)));
+        let (bx, by) = area.get_base_pixel();
+        let style = TextStyle::from(("sans-serif", LABEL_PX).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+        area.draw_text(&row.label, &style, (px - bx - 8, py - by))
+            .map_err(e2s)?;
+    }
+    let (px, _) = ch.backend_coord(&(x.start, rows as f64));
+    let (bx, _) = area.get_base_pixel();
+    area.draw(&Text::new(
+        strip.title.clone(),
+        (px - bx, 4),
+        ("sans-serif", LABEL_PX),
+    ))
+    .map_err(e2s)
+}
+
+/// The spans of equal values of a step series: step k covers [x_k, x_{k+1}) (the last
+/// step as long as the one before it), neighbours with the same value merged.
+pub fn runs<T: PartialEq + Copy>(steps: &[(f64, T)]) -> Vec<(f64, f64, T)> {
+    let mut out: Vec<(f64, f64, T)> = Vec::new();
+    for (k, &(x, v)) in steps.iter().enumerate() {
+        let end = match (steps.get(k + 1), k.checked_sub(1).map(|j| steps[j].0)) {
+            (Some(n), _) => n.0,
+            (None, Some(p)) => x + (x - p),
+            (None, None) => x,
+        };
+        match out.last_mut() {
+            Some(last) if last.2 == v && last.1 == x => last.1 = end,
+            _ => out.push((x, end, v)),
+        }
+    }
+    out
+}
+
+/// A line cut into runs a wide stroke draws cleanly: points on the pixel of the point
+/// before are dropped (plotters' polygoniser turns a zero-length segment into a spike to the
+/// canvas corner) and the line is cut where it turns back by more than 90° (the inner
+/// corner of a wide stroke would reach far past the line); runs share their end points, so
+/// the line stays unbroken. `px` maps a point to its pixel.
+pub fn stroke_runs(seg: &[(f64, f64)], px: impl Fn(&(f64, f64)) -> (i32, i32)) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut pix: Vec<(i32, i32)> = Vec::new();
+    for p in seg {
+        let q = px(p);
+        if pix.last() == Some(&q) {
+            continue;
+        }
+        if let [.., a, b] = pix[..] {
+            let (u, v) = ((b.0 - a.0, b.1 - a.1), (q.0 - b.0, q.1 - b.1));
+            if (u.0 as i64 * v.0 as i64 + u.1 as i64 * v.1 as i64) < 0 {
+                let last = *run.last().unwrap_or(p);
+                out.push(std::mem::replace(&mut run, vec![last]));
+                pix = vec![b];
+            }
+        }
+        run.push(*p);
+        pix.push(q);
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out
+}
+
+/// A run of points thinned for an axis `px` pixels wide: unchanged up to 4 points per
+/// pixel, else per pixel column its first, lowest, highest and last point in x order, so
+/// the drawn line looks the same (a 1,800 s cycle at 0.05 s has 36,000 steps per series).
+pub fn decimate(seg: &[(f64, f64)], x: &Range<f64>, px: usize) -> Vec<(f64, f64)> {
+    if seg.len() <= 4 * px || x.end <= x.start {
+        return seg.to_vec();
+    }
+    let col = |v: f64| (((v - x.start) / (x.end - x.start)) * px as f64).floor() as i64;
+    let mut out = Vec::with_capacity(4 * px + 4);
+    let mut i = 0;
+    while i < seg.len() {
+        let c = col(seg[i].0);
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j < seg.len() && col(seg[j].0) == c {
+            if seg[j].1 < seg[lo].1 {
+                lo = j;
+            }
+            if seg[j].1 > seg[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let mut keep = [i, lo, hi, j - 1];
+        keep.sort_unstable();
+        let mut prev = usize::MAX;
+        for k in keep {
+            if k != prev {
+                out.push(seg[k]);
+                prev = k;
+            }
+        }
+        i = j;
+    }
+    out
 }
 
 /// Split points into runs of defined values.

@@ -113,9 +113,11 @@ pub fn launch_figures(
                     .map(|((col, words, _), lines)| Panel {
                         y_desc: axis_label(words, &display_unit(t.unit(col)).1),
                         lines,
+                        ..Panel::default()
                     })
                     .collect(),
                 size: (1100, 150 + 170 * n),
+                ..LinePanels::default()
             },
         });
     }
