@@ -1,8 +1,9 @@
 //! `tcvt plot` and the launch figures of `tcvt accel`, checked for what can be checked
 //! without looking: the files exist with the right pixel size, the SVG parses, axis and
 //! colour-bar labels carry units, the status legend counts what the maps table holds, the
-//! Pareto front has the points no other design dominates, and no two text labels overlap
-//! (the launch figures' "0.0 1000.2000.0" speed axis).
+//! Pareto front has the points no other design dominates, no two text labels overlap
+//! (the launch figures' "0.0 1000.2000.0" speed axis), and a drive cycle's figures draw the
+//! trace, the phases, the cavity status and the engine's seconds.
 
 mod common;
 
@@ -12,6 +13,9 @@ use common::{read, tcvt, write_sweep};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+use tcvt::physics::Status;
+use tcvt::vehicle::launch::Phase;
+use tcvt::vehicle::plot::{phase_color, status_color, CONTOUR_COLOR, TRACE_COLOR};
 
 /// Two cam leads × two placements on Table 3 (the long lead clamps less and slips
 /// grossly at the larger torques); 2 cavities × 42 points.
@@ -72,6 +76,7 @@ struct SvgText {
     /// Degrees of `transform="rotate(A, x, y)"` (0: horizontal).
     rotation: i32,
     text: String,
+    fill: String,
 }
 
 struct Svg {
@@ -80,6 +85,10 @@ struct Svg {
     texts: Vec<SvgText>,
     /// (r, fill, stroke) of every circle.
     circles: Vec<(String, String, String)>,
+    /// (stroke, stroke-width, points) of every polyline.
+    polylines: Vec<(String, String, Vec<(f64, f64)>)>,
+    /// Fill of every rectangle.
+    rect_fills: Vec<String>,
 }
 
 fn parse_svg(path: &Path) -> Svg {
@@ -103,6 +112,7 @@ fn parse_svg(path: &Path) -> Svg {
                 .and_then(|t| t.split(',').next())
                 .map_or(0, |a| a.trim().parse().unwrap()),
             text: n.text().unwrap_or("").trim().to_string(),
+            fill: n.attribute("fill").unwrap_or("").to_string(),
         })
         .collect();
     let circles = doc
@@ -113,11 +123,33 @@ fn parse_svg(path: &Path) -> Svg {
             (a("r"), a("fill"), a("stroke"))
         })
         .collect();
+    let polylines = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| {
+            let pts = n
+                .attribute("points")
+                .unwrap_or("")
+                .split_whitespace()
+                .filter_map(|p| p.split_once(','))
+                .map(|(x, y)| (x.parse().unwrap(), y.parse().unwrap()))
+                .collect();
+            let a = |k| n.attribute(k).unwrap_or("").to_string();
+            (a("stroke"), a("stroke-width"), pts)
+        })
+        .collect();
+    let rect_fills = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect"))
+        .map(|n| n.attribute("fill").unwrap_or("").to_string())
+        .collect();
     Svg {
         width: num(root, "width"),
         height: num(root, "height"),
         texts,
         circles,
+        polylines,
+        rect_fills,
     }
 }
 
@@ -514,5 +546,190 @@ fn launch_figures_have_short_ticks_no_overlap_and_a_colour_bar() {
         "full-load torque",
     ] {
         assert!(fig5.has(label), "fig5: no {label:?}");
+    }
+}
+
+/// A short speed profile that holds every phase of a cycle: 2 s at rest, a drive-off the
+/// engine and motor cannot follow (0 → 80 km/h in 4 s: a trace miss), a cruise, a stop
+/// (overrun) and 4 s at rest; in debug on the exact cavity model at 0.5 s steps.
+const CYCLE_CSV: &str = "time_s,speed_kmh\n0,0\n2,0\n6,80\n12,80\n18,0\n22,0\n";
+
+fn hex(c: plotters::style::RGBColor) -> String {
+    format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+}
+
+/// The seconds of an engine-map panel's caption, "LABEL: driving A s, clutch open B s,
+/// engine off C s".
+fn caption_seconds(svg: &Svg, label: &str) -> [f64; 3] {
+    let c = svg
+        .has_prefix(&format!("{label}: driving "))
+        .unwrap_or_else(|| panic!("no caption for {label}"));
+    let nums: Vec<f64> = c[label.len() + 1..]
+        .split(|ch: char| !(ch.is_ascii_digit() || ch == '.'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(nums.len(), 3, "{c}");
+    [nums[0], nums[1], nums[2]]
+}
+
+#[test]
+fn cycle_figures_draw_the_trace_the_phases_the_status_and_the_engine_seconds() {
+    let out = tempfile::tempdir().unwrap();
+    let csv = out.path().join("c.csv");
+    std::fs::write(&csv, CYCLE_CSV).unwrap();
+    let profile = format!("csv:{}", csv.display());
+    let stdout = run_ok(&[
+        "accel",
+        "--profile",
+        &profile,
+        "--placement",
+        "none,p4_wheels",
+        "--dt",
+        "0.5",
+        "--no-halving",
+        "--backend",
+        "cpu",
+        "--json",
+        "-o",
+        out.path().to_str().unwrap(),
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    let cases = summary["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    let stems = [
+        "cycle_speed_trace",
+        "cycle_engine_map",
+        "cycle_cavity_state",
+        "fig6_motor",
+    ];
+    for stem in stems {
+        let p = out.path().join(format!("{stem}.svg"));
+        let svg = parse_svg(&p);
+        assert_no_overlap(&svg, &p);
+        for t in &svg.texts {
+            let s = t.text.as_str();
+            assert!(
+                !(s.ends_with(".0") && s[..s.len() - 2].parse::<f64>().is_ok()),
+                "{}: tick label {s:?}",
+                p.display()
+            );
+        }
+        for placement in ["none", "p4_wheels"] {
+            assert!(
+                svg.texts.iter().any(|t| t.text.starts_with(placement)),
+                "{}: no entry for {placement}",
+                p.display()
+            );
+        }
+        assert_png(
+            &out.path().join(format!("{stem}.png")),
+            (svg.width as u32, svg.height as u32),
+        );
+    }
+    // The launch figures over speed are not written for a cycle (docs/plots.md).
+    for stem in ["fig5_engine_incidence", "fig7_motor_share", "fig_cvt_state"] {
+        assert!(!out.path().join(format!("{stem}.svg")).exists(), "{stem} written");
+    }
+
+    // Trace vs achieved: the trace is a wide grey line across the whole time axis, under
+    // one line per case; the trace miss has its panel; every phase is in the strip.
+    let p = out.path().join("cycle_speed_trace.svg");
+    let svg = parse_svg(&p);
+    for label in [
+        "trace",
+        "vehicle speed [km/h]",
+        "trace − achieved [km/h]",
+        "time [s]",
+        "phase",
+        "phase drive",
+        "phase standstill",
+        "phase overrun",
+    ] {
+        assert!(svg.has(label), "{}: no label {label:?}", p.display());
+    }
+    assert!(svg.has_prefix("profile c.csv: trace and achieved speed").is_some());
+    let trace: Vec<(f64, f64)> = svg
+        .polylines
+        .iter()
+        .filter(|(stroke, w, _)| *stroke == hex(TRACE_COLOR) && w == "6")
+        .flat_map(|(_, _, pts)| pts.iter().copied())
+        .collect();
+    let (x0, x1) = trace
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    assert!(
+        trace.len() > 20 && x1 - x0 > 0.8 * svg.width,
+        "{}: the trace line spans {x0}..{x1} px with {} points",
+        p.display(),
+        trace.len()
+    );
+    for phase in Phase::ALL {
+        assert!(
+            svg.rect_fills.contains(&hex(phase_color(phase))),
+            "{}: no {} span in the phase strip",
+            p.display(),
+            phase.as_str()
+        );
+    }
+    // The drive-off misses the trace, so the deficit panel has a line above zero: the
+    // summary says so too.
+    for c in cases {
+        assert!(c["trace_miss_speed_kmh"].as_f64().unwrap() > 1.0, "{c}");
+    }
+
+    // The engine map: contours, the operating line, and per case the seconds driving,
+    // clutch open and off adding up to the profile's 22 s.
+    let p = out.path().join("cycle_engine_map.svg");
+    let svg = parse_svg(&p);
+    for label in [
+        "engine speed [rpm]",
+        "engine torque [N·m]",
+        "time in cell [s]",
+        "full-load torque",
+        "BSFC contour [g/kWh]",
+        "optimal operating line",
+    ] {
+        assert!(svg.has(label), "{}: no label {label:?}", p.display());
+    }
+    let levels: Vec<f64> = svg
+        .texts
+        .iter()
+        .filter(|t| t.fill == hex(CONTOUR_COLOR))
+        .filter_map(|t| t.text.parse::<f64>().ok())
+        .collect();
+    assert!(
+        levels.len() >= 3 && levels.iter().all(|l| (200.0..2000.0).contains(l)),
+        "{}: BSFC contour labels {levels:?}",
+        p.display()
+    );
+    for label in ["none", "p4_wheels"] {
+        let [drive, open, off] = caption_seconds(&svg, label);
+        assert!((drive + open + off - 22.0).abs() < 1.5, "{label}: {drive} + {open} + {off} s");
+        // Standstill and the stop: the clutch is open for at least the 6 s at rest.
+        assert!(open >= 6.0 && drive >= 10.0 && off == 0.0, "{label}: {drive}, {open}, {off}");
+    }
+
+    // The cavity over time: its four quantities, the status and phase strips.
+    let p = out.path().join("cycle_cavity_state.svg");
+    let svg = parse_svg(&p);
+    for label in [
+        "tilt θ [deg]",
+        "cavity ratio ω_out/ω_in [-]",
+        "global slip cr [%]",
+        "cavity efficiency [%]",
+        "cavity status",
+        "phase",
+        "cavity ok",
+        "cavity no_load",
+    ] {
+        assert!(svg.has(label), "{}: no label {label:?}", p.display());
+    }
+    for status in [Status::Ok, Status::NoLoad] {
+        assert!(
+            svg.rect_fills.contains(&hex(status_color(status))),
+            "{}: no {} span in the status strip",
+            p.display(),
+            status.as_str()
+        );
     }
 }

@@ -1031,6 +1031,50 @@ mod tests {
     }
 
     #[test]
+    fn runs_merge_equal_neighbours_and_cover_every_step() {
+        let steps = [(0.0, 'a'), (1.0, 'a'), (2.0, 'b'), (3.0, 'a'), (4.0, 'a')];
+        assert_eq!(
+            runs(&steps),
+            vec![(0.0, 2.0, 'a'), (2.0, 3.0, 'b'), (3.0, 5.0, 'a')]
+        );
+        assert_eq!(runs(&[(7.0, 1)]), vec![(7.0, 7.0, 1)]);
+        assert!(runs::<u8>(&[]).is_empty());
+    }
+
+    #[test]
+    fn decimate_keeps_each_columns_extremes_in_order() {
+        let seg: Vec<(f64, f64)> = (0..10_000)
+            .map(|k| {
+                let x = k as f64 * 1e-3;
+                (x, (37.0 * x).sin() + if k == 5_003 { 9.0 } else { 0.0 })
+            })
+            .collect();
+        let d = decimate(&seg, &(0.0..10.0), 100);
+        assert!(d.len() <= 400 && d.len() >= 200, "{}", d.len());
+        assert_eq!(d.first(), seg.first());
+        assert_eq!(d.last(), seg.last());
+        assert!(d.contains(&seg[5_003]), "the spike is kept");
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+        let (lo, hi) = finite_range(d.iter().map(|p| p.1)).unwrap();
+        let (lo0, hi0) = finite_range(seg.iter().map(|p| p.1)).unwrap();
+        assert_eq!((lo, hi), (lo0, hi0));
+        // Short runs are left alone.
+        assert_eq!(decimate(&seg[..300], &(0.0..10.0), 100), seg[..300].to_vec());
+    }
+
+    #[test]
+    fn stroke_runs_drop_repeated_pixels_and_cut_at_reversals() {
+        let px = |p: &(f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+        // Up, a point on the same pixel, back down: two runs sharing the turning point.
+        let seg = [(0.0, 0.0), (1.0, 10.0), (1.2, 10.1), (2.0, 0.0), (3.0, 0.0)];
+        let r = stroke_runs(&seg, px);
+        assert_eq!(r, vec![vec![(0.0, 0.0), (1.0, 10.0)], vec![(1.0, 10.0), (2.0, 0.0), (3.0, 0.0)]]);
+        // A gentle line is one run.
+        let line: Vec<(f64, f64)> = (0..50).map(|k| (k as f64, (k as f64 * 0.1).sin())).collect();
+        assert_eq!(stroke_runs(&line, |p| ((10.0 * p.0) as i32, (10.0 * p.1) as i32)).len(), 1);
+    }
+
+    #[test]
     fn padded_ranges() {
         assert_eq!(padded(0.0, 10.0, 0.1), -1.0..11.0);
         assert_eq!(padded(f64::NAN, 1.0, 0.1), 0.0..1.0);

@@ -307,7 +307,8 @@ impl EngineIncidence<'_> {
     }
 }
 
-const CONTOUR_COLOR: RGBColor = RGBColor(60, 60, 60);
+/// The colour of the BSFC contours and their labels in `cycle_engine_map`.
+pub const CONTOUR_COLOR: RGBColor = RGBColor(60, 60, 60);
 const LINE_COLOR: RGBColor = RGBColor(214, 39, 40);
 
 impl Figure for EngineIncidence<'_> {
@@ -733,4 +734,55 @@ pub fn write_figures(
         "fig_cvt_state",
     )?);
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::Vehicle;
+
+    #[test]
+    fn tables_get_the_cycle_figures_and_launches_the_launch_figures() {
+        let table = Profile::from_csv_str("time_s,speed_kmh\n0,0\n5,20\n", "t.csv").unwrap();
+        assert_eq!(
+            FigureSet::for_profile(&table, "csv:some/dir/t.csv"),
+            FigureSet::Cycle {
+                name: "profile t.csv".into()
+            }
+        );
+        let udds = Profile::cycle("udds").unwrap();
+        assert_eq!(
+            FigureSet::for_profile(&udds, "cycle:udds"),
+            FigureSet::Cycle {
+                name: "drive cycle udds".into()
+            }
+        );
+        assert_eq!(FigureSet::for_profile(&Profile::paper(), "paper"), FigureSet::Launch);
+        assert_eq!(
+            FigureSet::for_profile(&Profile::full_load(), "full-load"),
+            FigureSet::Launch
+        );
+    }
+
+    #[test]
+    fn bsfc_contours_lie_on_their_level_inside_the_engines_range() {
+        let e = Vehicle::default().engine;
+        let w = rpm_to_rad_s(3000.0);
+        let b = bsfc(&e, w, 100.0).unwrap();
+        assert!((b - e.fuel_rate(w, 100.0) / (w * 100.0) * 3.6e6).abs() < 1e-9);
+        assert!(bsfc(&e, w, 0.0).is_none());
+        assert!(bsfc(&e, w, e.full_load_torque_at(w) + 1.0).is_none());
+        assert!(bsfc(&e, rpm_to_rad_s(e.idle_speed_rpm - 50.0), 50.0).is_none());
+        let t_max = 1.15 * e.full_load_torque.iter().cloned().fold(0.0, f64::max);
+        let c = bsfc_contours(&e, t_max);
+        assert!(c.len() >= 5, "{} levels", c.len());
+        assert!(c.windows(2).all(|p| p[0].level < p[1].level));
+        for k in &c {
+            for p in k.segments.iter().flatten() {
+                let b = bsfc(&e, rpm_to_rad_s(p.0), p.1).expect("on the map");
+                // Linear interpolation along a grid edge of 45 rpm × 2 N·m.
+                assert!((b / k.level - 1.0).abs() < 0.02, "{} g/kWh at {p:?} on {}", b, k.level);
+            }
+        }
+    }
 }
