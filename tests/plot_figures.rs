@@ -79,14 +79,17 @@ struct SvgText {
     fill: String,
 }
 
+/// (stroke, stroke-width, points) of a polyline.
+type Polyline = (String, String, Vec<(f64, f64)>);
+
 struct Svg {
     width: f64,
     height: f64,
     texts: Vec<SvgText>,
     /// (r, fill, stroke) of every circle.
     circles: Vec<(String, String, String)>,
-    /// (stroke, stroke-width, points) of every polyline.
-    polylines: Vec<(String, String, Vec<(f64, f64)>)>,
+    /// Every polyline.
+    polylines: Vec<Polyline>,
     /// Fill of every rectangle.
     rect_fills: Vec<String>,
 }
@@ -647,7 +650,9 @@ fn cycle_figures_draw_the_trace_the_phases_the_status_and_the_engine_seconds() {
     ] {
         assert!(svg.has(label), "{}: no label {label:?}", p.display());
     }
-    assert!(svg.has_prefix("profile c.csv: trace and achieved speed").is_some());
+    assert!(svg
+        .has_prefix("profile c.csv: trace and achieved speed")
+        .is_some());
     let trace: Vec<(f64, f64)> = svg
         .polylines
         .iter()
@@ -656,7 +661,9 @@ fn cycle_figures_draw_the_trace_the_phases_the_status_and_the_engine_seconds() {
         .collect();
     let (x0, x1) = trace
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
     assert!(
         trace.len() > 20 && x1 - x0 > 0.8 * svg.width,
         "{}: the trace line spans {x0}..{x1} px with {} points",
@@ -704,9 +711,15 @@ fn cycle_figures_draw_the_trace_the_phases_the_status_and_the_engine_seconds() {
     );
     for label in ["none", "p4_wheels"] {
         let [drive, open, off] = caption_seconds(&svg, label);
-        assert!((drive + open + off - 22.0).abs() < 1.5, "{label}: {drive} + {open} + {off} s");
+        assert!(
+            (drive + open + off - 22.0).abs() < 1.5,
+            "{label}: {drive} + {open} + {off} s"
+        );
         // Standstill and the stop: the clutch is open for at least the 6 s at rest.
-        assert!(open >= 6.0 && drive >= 10.0 && off == 0.0, "{label}: {drive}, {open}, {off}");
+        assert!(
+            open >= 6.0 && drive >= 10.0 && off == 0.0,
+            "{label}: {drive}, {open}, {off}"
+        );
     }
 
     // The cavity over time: its four quantities, the status and phase strips.

@@ -673,7 +673,9 @@ impl Figure for LinePanels {
             .iter()
             .flat_map(|s| &s.rows)
             .map(|r| {
-                let est = root.estimate_text_size(&r.label, &label_style).map_or(0, |(w, _)| w);
+                let est = root
+                    .estimate_text_size(&r.label, &label_style)
+                    .map_or(0, |(w, _)| w);
                 est.max((0.6 * LABEL_PX as f64 * r.label.chars().count() as f64) as u32) + 14
             })
             .max()
@@ -742,7 +744,14 @@ impl Figure for LinePanels {
                 area = below;
                 this
             };
-            draw_strip(&this, s, x_range.clone(), left, if last { xl } else { 6 }, last.then_some(self.x_desc.as_str()))?;
+            draw_strip(
+                &this,
+                s,
+                x_range.clone(),
+                left,
+                if last { xl } else { 6 },
+                last.then_some(self.x_desc.as_str()),
+            )?;
         }
         Ok(())
     }
@@ -788,9 +797,11 @@ fn draw_strip<DB: DrawingBackend>(
     // Row k from the top: y in [rows − k − 1, rows − k].
     for (k, row) in strip.rows.iter().enumerate() {
         let (y0, y1) = ((rows - k - 1) as f64, (rows - k) as f64);
-        ch.draw_series(row.runs.iter().map(|&(a, b, c)| {
-            Rectangle::new([(a, y0 + 0.08), (b, y1 - 0.08)], c.filled())
-        }))
+        ch.draw_series(
+            row.runs
+                .iter()
+                .map(|&(a, b, c)| Rectangle::new([(a, y0 + 0.08), (b, y1 - 0.08)], c.filled())),
+        )
         .map_err(e2s)?;
         ch.draw_series(std::iter::once(Rectangle::new(
             [(x.start, y0 + 0.08), (x.end, y1 - 0.08)],
@@ -799,7 +810,8 @@ fn draw_strip<DB: DrawingBackend>(
         .map_err(e2s)?;
         let (px, py) = ch.backend_coord(&(x.start, 0.5 * (y0 + y1)));
         let (bx, by) = area.get_base_pixel();
-        let style = TextStyle::from(("sans-serif", LABEL_PX).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
+        let style =
+            TextStyle::from(("sans-serif", LABEL_PX).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
         area.draw_text(&row.label, &style, (px - bx - 8, py - by))
             .map_err(e2s)?;
     }
@@ -1068,10 +1080,19 @@ mod tests {
         // Up, a point on the same pixel, back down: two runs sharing the turning point.
         let seg = [(0.0, 0.0), (1.0, 10.0), (1.2, 10.1), (2.0, 0.0), (3.0, 0.0)];
         let r = stroke_runs(&seg, px);
-        assert_eq!(r, vec![vec![(0.0, 0.0), (1.0, 10.0)], vec![(1.0, 10.0), (2.0, 0.0), (3.0, 0.0)]]);
+        assert_eq!(
+            r,
+            vec![
+                vec![(0.0, 0.0), (1.0, 10.0)],
+                vec![(1.0, 10.0), (2.0, 0.0), (3.0, 0.0)]
+            ]
+        );
         // A gentle line is one run.
         let line: Vec<(f64, f64)> = (0..50).map(|k| (k as f64, (k as f64 * 0.1).sin())).collect();
-        assert_eq!(stroke_runs(&line, |p| ((10.0 * p.0) as i32, (10.0 * p.1) as i32)).len(), 1);
+        assert_eq!(
+            stroke_runs(&line, |p| ((10.0 * p.0) as i32, (10.0 * p.1) as i32)).len(),
+            1
+        );
     }
 
     #[test]

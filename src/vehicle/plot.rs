@@ -182,7 +182,12 @@ fn bsfc_contours(e: &EngineData, t_max: f64) -> Vec<Contour> {
     let v: Vec<Vec<Option<f64>>> = (0..=NXC)
         .map(|i| (0..=NYC).map(|j| bsfc(e, rpm_to_rad_s(rpm(i)), tq(j))).collect())
         .collect();
-    let b_min = v.iter().flatten().flatten().cloned().fold(f64::INFINITY, f64::min);
+    let b_min = v
+        .iter()
+        .flatten()
+        .flatten()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
     if !b_min.is_finite() {
         return Vec::new();
     }
@@ -434,8 +439,11 @@ fn draw_fuel_map<DB: DrawingBackend>(
         ch.draw_series(c.segments.iter().map(|s| PathElement::new(s.to_vec(), style)))
             .map_err(e2s)?;
     }
-    ch.draw_series(LineSeries::new(fuel.line.iter().copied(), LINE_COLOR.stroke_width(2)))
-        .map_err(e2s)?;
+    ch.draw_series(LineSeries::new(
+        fuel.line.iter().copied(),
+        LINE_COLOR.stroke_width(2),
+    ))
+    .map_err(e2s)?;
     // Labels, in pixels of the panel.
     let (bx, by) = panel.get_base_pixel();
     let px = |p: &(f64, f64)| {
@@ -452,9 +460,8 @@ fn draw_fuel_map<DB: DrawingBackend>(
     let (xr, yr) = (ch.x_range(), ch.y_range());
     let (plot_x0, plot_y1) = px(&(xr.start, yr.start));
     let (plot_x1, plot_y0) = px(&(xr.end, yr.end));
-    let overlaps = |a: &(i32, i32, i32, i32), b: &(i32, i32, i32, i32)| {
-        a.0 < b.1 && b.0 < a.1 && a.2 < b.3 && b.2 < a.3
-    };
+    let overlaps =
+        |a: &(i32, i32, i32, i32), b: &(i32, i32, i32, i32)| a.0 < b.1 && b.0 < a.1 && a.2 < b.3 && b.2 < a.3;
     let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
     let font = LABEL_PX - 2;
     for c in &fuel.contours {
@@ -468,19 +475,29 @@ fn draw_fuel_map<DB: DrawingBackend>(
             .collect();
         // Rightmost first: the contours fan out towards high speed.
         mids.sort_by_key(|m| (-m.0, m.1));
-        let spot = mids.into_iter().map(|(x, y)| (x - w / 2, x + w / 2, y - h / 2, y + h / 2)).find(|b| {
-            b.0 > plot_x0 + 4
-                && b.1 < plot_x1 - 4
-                && b.2 > plot_y0 + 4
-                && b.3 < plot_y1 - 4
-                && !placed.iter().chain(&occupied).any(|o| overlaps(b, &(o.0 - 3, o.1 + 3, o.2 - 3, o.3 + 3)))
-        });
+        let spot = mids
+            .into_iter()
+            .map(|(x, y)| (x - w / 2, x + w / 2, y - h / 2, y + h / 2))
+            .find(|b| {
+                b.0 > plot_x0 + 4
+                    && b.1 < plot_x1 - 4
+                    && b.2 > plot_y0 + 4
+                    && b.3 < plot_y1 - 4
+                    && !placed
+                        .iter()
+                        .chain(&occupied)
+                        .any(|o| overlaps(b, &(o.0 - 3, o.1 + 3, o.2 - 3, o.3 + 3)))
+            });
         if let Some(b) = spot {
             panel
                 .draw(&Rectangle::new([(b.0, b.2), (b.1, b.3)], WHITE.filled()))
                 .map_err(e2s)?;
             panel
-                .draw(&Text::new(text, (b.0 + 3, b.2 + 2), ("sans-serif", font).into_font().color(&CONTOUR_COLOR)))
+                .draw(&Text::new(
+                    text,
+                    (b.0 + 3, b.2 + 2),
+                    ("sans-serif", font).into_font().color(&CONTOUR_COLOR),
+                ))
                 .map_err(e2s)?;
             placed.push(b);
         }
@@ -570,11 +587,17 @@ fn cycle_height(panel_px: u32, panels: u32, strips: &[usize]) -> u32 {
 /// miss (trace − achieved) and the phases over time.
 fn speed_trace(name: &str, cases: &[Labeled]) -> LinePanels {
     let trace = |c: &Labeled| -> Vec<(f64, Option<f64>)> {
-        c.series.steps.iter().map(|r| (r.time, Some(m_s_to_kmh(r.trace_speed)))).collect()
+        c.series
+            .steps
+            .iter()
+            .map(|r| (r.time, Some(m_s_to_kmh(r.trace_speed))))
+            .collect()
     };
     let speed: [(&str, Getter); 2] = [
         ("vehicle speed [km/h]", &|r| Some(kmh(r))),
-        ("trace − achieved [km/h]", &|r| Some(m_s_to_kmh(r.speed_deficit()))),
+        ("trace − achieved [km/h]", &|r| {
+            Some(m_s_to_kmh(r.speed_deficit()))
+        }),
     ];
     let mut fig = panels(
         &format!("{name}: trace and achieved speed, the trace miss and the phases"),
@@ -611,7 +634,11 @@ fn cavity_state(name: &str, cases: &[Labeled], cvt: &[(&str, Getter)]) -> LinePa
     let present: Vec<Status> = Status::ALL
         .iter()
         .copied()
-        .filter(|s| cases.iter().any(|c| c.series.steps.iter().any(|r| r.cavity_status == *s)))
+        .filter(|s| {
+            cases
+                .iter()
+                .any(|c| c.series.steps.iter().any(|r| r.cavity_status == *s))
+        })
         .collect();
     fig.legend_extra = present
         .iter()
@@ -622,7 +649,10 @@ fn cavity_state(name: &str, cases: &[Labeled], cvt: &[(&str, Getter)]) -> LinePa
         strip("cavity status", cases, &|r| status_color(r.cavity_status)),
         phase_strip(cases),
     ];
-    fig.size = (CW, cycle_height(190, cvt.len() as u32, &[cases.len(), cases.len()]));
+    fig.size = (
+        CW,
+        cycle_height(190, cvt.len() as u32, &[cases.len(), cases.len()]),
+    );
     fig
 }
 
@@ -675,7 +705,11 @@ pub fn write_figures(
             dir,
             "cycle_engine_map",
         )?);
-        files.extend(write_both(&cavity_state(name, cases, &cvt), dir, "cycle_cavity_state")?);
+        files.extend(write_both(
+            &cavity_state(name, cases, &cvt),
+            dir,
+            "cycle_cavity_state",
+        )?);
     } else {
         files.extend(write_both(
             &EngineIncidence {
@@ -757,7 +791,10 @@ mod tests {
                 name: "drive cycle udds".into()
             }
         );
-        assert_eq!(FigureSet::for_profile(&Profile::paper(), "paper"), FigureSet::Launch);
+        assert_eq!(
+            FigureSet::for_profile(&Profile::paper(), "paper"),
+            FigureSet::Launch
+        );
         assert_eq!(
             FigureSet::for_profile(&Profile::full_load(), "full-load"),
             FigureSet::Launch
@@ -781,7 +818,12 @@ mod tests {
             for p in k.segments.iter().flatten() {
                 let b = bsfc(&e, rpm_to_rad_s(p.0), p.1).expect("on the map");
                 // Linear interpolation along a grid edge of 45 rpm × 2 N·m.
-                assert!((b / k.level - 1.0).abs() < 0.02, "{} g/kWh at {p:?} on {}", b, k.level);
+                assert!(
+                    (b / k.level - 1.0).abs() < 0.02,
+                    "{} g/kWh at {p:?} on {}",
+                    b,
+                    k.level
+                );
             }
         }
     }
