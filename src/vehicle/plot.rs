@@ -47,7 +47,7 @@ pub const TRACE_COLOR: RGBColor = RGBColor(170, 170, 170);
 pub fn phase_color(p: Phase) -> RGBColor {
     match p {
         Phase::Drive => RGBColor(166, 206, 227),
-        Phase::Standstill => RGBColor(120, 120, 120),
+        Phase::Standstill => RGBColor(158, 154, 200),
         Phase::Overrun => RGBColor(253, 174, 97),
     }
 }
