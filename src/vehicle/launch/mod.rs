@@ -322,12 +322,17 @@ impl CaseRun {
             return None;
         }
         if self.plan.phase == Phase::Regen {
-            // The cavity cannot carry the reversed demand, the engine's drag and the losses
-            // alone brake harder than asked (the motor would drive), or the motor has nothing
-            // to give at its speed: coast with the clutch open. A motor asked for more than
-            // its limit regenerates at it, the brakes taking the rest.
+            // The cavity cannot carry the reversed demand or only in massive slip (past the
+            // isothermal film model's soft limit, docs/validity.md), the engine's drag and
+            // the losses alone brake harder than asked (the motor would drive), or the motor
+            // has nothing to give at its speed: coast with the clutch open. A motor asked for
+            // more than its limit regenerates at it, the brakes taking the rest.
             let cap = regen_avail(case, self.plan.limits, case.placement, rec.motor_speed);
-            if rec.cavity_status != crate::physics::Status::Ok || rec.motor_torque >= 0.0 || cap <= 0.0 {
+            if rec.cavity_status != crate::physics::Status::Ok
+                || -rec.cr > crate::physics::validity::MASSIVE_SLIP
+                || rec.motor_torque >= 0.0
+                || cap <= 0.0
+            {
                 return Some(Rerun::Coast);
             }
             return (rec.motor_torque < -cap * (1.0 + 1e-12)).then_some(Rerun::Solve(Mode::RegenLimited));
@@ -350,10 +355,13 @@ impl CaseRun {
     }
 
     /// Close the step again after a rerun: a regeneration step at the motor's limit whose
-    /// cavity cannot carry it coasts instead.
+    /// cavity cannot carry it (or only in massive slip) coasts instead.
     fn close_rerun(&mut self, case: &LaunchCase, tol: f64) -> StepRecord {
         let rec = self.close(case, tol);
-        if self.plan.phase == Phase::Regen && rec.cavity_status != crate::physics::Status::Ok {
+        if self.plan.phase == Phase::Regen
+            && (rec.cavity_status != crate::physics::Status::Ok
+                || -rec.cr > crate::physics::validity::MASSIVE_SLIP)
+        {
             coast(case, &self.fixed, &mut self.plan, self.w_eng_prev);
             return self.close(case, tol);
         }
