@@ -276,6 +276,12 @@ fn a_motor_upstream_of_the_cvt_regenerates_through_the_cavity() {
                 r.time,
                 r.cr
             );
+            assert!(
+                -r.cr <= tcvt::physics::validity::MASSIVE_SLIP,
+                "{k} t {}: cr {}: massive slip coasts",
+                r.time,
+                r.cr
+            );
             assert!(r.loss_cvt > 0.0);
             assert!(r.motor_torque < 0.0 && r.regen_power > 0.0);
             assert!(r.motor_torque >= -r.motor_available_torque * (1.0 + 1e-9));
