@@ -10,6 +10,7 @@
 
 use std::sync::OnceLock;
 use tcvt::batch::Solver;
+use tcvt::vehicle::launch::run_launches_on;
 use tcvt::vehicle::launch::summary::Regeneration;
 use tcvt::vehicle::launch::{CavityModel, LaunchCase, LaunchOutcome, Phase};
 use tcvt::vehicle::{run_launches, Placement, Profile, Vehicle};
@@ -358,6 +359,27 @@ fn regeneration_on_the_map_matches_the_exact_model() {
         a.fuel_g
     );
     assert!((b.cycle.delta_soc - a.cycle.delta_soc).abs() < 1e-3 * a.cycle.delta_soc.abs().max(1e-3));
+    // Map cases run on their own, in parallel, beside the exact cases' lockstep: the same
+    // numbers as alone, bit for bit.
+    let map_case = LaunchCase {
+        cavity: CavityModel::Map,
+        ..case(Placement::P2CvtInput, Vehicle::default())
+    };
+    let cases = [
+        map_case.clone(),
+        case(Placement::P2CvtInput, Vehicle::default()),
+        map_case,
+    ];
+    let maps = vec![map.map.clone(), None, map.map.clone()];
+    let together = run_launches_on(&Solver::cpu(), &cases, maps).unwrap();
+    let json = |o: &LaunchOutcome| serde_json::to_string(&o.summary).unwrap();
+    assert_eq!(json(&together[0]), json(&map));
+    assert_eq!(json(&together[2]), json(&map));
+    assert_eq!(json(&together[1]), json(exact));
+    for (x, y) in together[0].series.steps.iter().zip(&map.series.steps) {
+        assert_eq!(x.power_residual().to_bits(), y.power_residual().to_bits());
+        assert_eq!(x.speed.to_bits(), y.speed.to_bits());
+    }
 }
 
 #[test]

@@ -542,6 +542,39 @@ pub fn run_launches_on(
             )));
         }
     }
+    // Map cases make no solver call, so nothing ties them together: each runs on its own, in
+    // parallel over the thread pool (the same numbers as in lockstep, bit for bit), and the
+    // exact cases in one lockstep batch.
+    let (on_map, exact): (Vec<usize>, Vec<usize>) = (0..cases.len()).partition(|&i| maps[i].is_some());
+    if on_map.len() + usize::from(!exact.is_empty()) <= 1 {
+        return run_lockstep(solver, cases, maps);
+    }
+    use rayon::prelude::*;
+    let mut out: Vec<Option<LaunchOutcome>> = (0..cases.len()).map(|_| None).collect();
+    let alone: Vec<Result<Vec<LaunchOutcome>, VehicleError>> = on_map
+        .par_iter()
+        .map(|&i| run_lockstep(solver, std::slice::from_ref(&cases[i]), vec![maps[i].clone()]))
+        .collect();
+    for (&i, o) in on_map.iter().zip(alone) {
+        out[i] = o?.pop();
+    }
+    if !exact.is_empty() {
+        let ex_cases: Vec<LaunchCase> = exact.iter().map(|&i| cases[i].clone()).collect();
+        let ex = run_lockstep(solver, &ex_cases, vec![None; exact.len()])?;
+        for (&i, o) in exact.iter().zip(ex) {
+            out[i] = Some(o);
+        }
+    }
+    Ok(out.into_iter().map(|o| o.expect("every case ran")).collect())
+}
+
+/// Run a batch of cases in lockstep (validated, `maps[i]` for `cases[i]`): one batch solve per
+/// iteration of the exact cases' steps.
+fn run_lockstep(
+    solver: &Solver,
+    cases: &[LaunchCase],
+    maps: Vec<Option<Arc<CavityMap>>>,
+) -> Result<Vec<LaunchOutcome>, VehicleError> {
     let designs: Vec<Design> = cases.iter().map(|c| c.design).collect();
     let mut runs: Vec<CaseRun> = cases.iter().zip(maps).map(|(c, m)| CaseRun::new(c, m)).collect();
     let tol = iteration_rtol(solver);
