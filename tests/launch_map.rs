@@ -4,8 +4,9 @@
 //! meets its trace has zero miss, and the books close with a trace miss.
 
 use std::sync::OnceLock;
-use tcvt::batch::Solver;
-use tcvt::physics::Status;
+use tcvt::batch::{Job, Solver};
+use tcvt::physics::{OperatingPoint, Status};
+use tcvt::vehicle::cavity_map::{CavityMap, MapRequest};
 use tcvt::vehicle::launch::{
     run_launches, CavityModel, LaunchCase, LaunchOutcome, LaunchStatus, LaunchSummary, StepStatus,
     TRACE_MISS_DIST_TOL, TRACE_MISS_SPEED_TOL_MPS,
@@ -45,82 +46,219 @@ fn cr_figures(s: &LaunchSummary) -> [(&'static str, Option<f64>); 2] {
     [("cr_min", s.cr_min), ("cr_max", s.cr_max)]
 }
 
+/// Map against exact on one launch within the tolerances: energies 0.2 %, fuel
+/// 0.5 %, motor-alone and motor-active speeds 0.2 km/h, cr 3 % relative below 10 % (the
+/// summary's range and every step both models solve `ok`, at least `min_compared` of them),
+/// the same number of steps and the same launch status. `cr_rel_from`: the lightest cr held
+/// to 3 % relative; below it cr is held to 3 % of `cr_rel_from` absolute (the split of the
+/// docs' default-sweep table, 0.5 %: there the map's own cr error at a few 1e-4 reaches 3 %
+/// relative, docs/model.md "Cavity map"; 0 holds every step relative).
+fn assert_map_matches_exact(
+    name: &str,
+    eo: &LaunchOutcome,
+    mo: &LaunchOutcome,
+    min_compared: usize,
+    cr_rel_from: f64,
+) {
+    let (e, m) = (&eo.summary, &mo.summary);
+    eprintln!("{name}: exact {e:#?}\nmap {m:#?}");
+    assert_eq!(e.cavity_model, CavityModel::Exact);
+    assert_eq!(m.cavity_model, CavityModel::Map);
+    assert_eq!(m.cavity_solves, 0, "{name}: a map launch makes no solver call");
+    assert!(m.map_solves > 0);
+    for (what, x, y, tol) in [
+        ("motor energy", e.motor_energy_j, m.motor_energy_j, 2e-3),
+        ("engine energy", e.engine_energy_j, m.engine_energy_j, 2e-3),
+        ("loss energy", e.loss_energy_j, m.loss_energy_j, 2e-3),
+        ("fuel", e.fuel_g, m.fuel_g, 5e-3),
+    ] {
+        assert!(
+            rel(x, y) <= tol,
+            "{name}: {what} exact {x} map {y} ({:.2e})",
+            rel(x, y)
+        );
+    }
+    for (what, x, y) in [
+        (
+            "motor alone until",
+            e.motor_alone_until_kmh,
+            m.motor_alone_until_kmh,
+        ),
+        (
+            "motor active until",
+            e.motor_active_until_kmh,
+            m.motor_active_until_kmh,
+        ),
+    ] {
+        assert_eq!(x.is_some(), y.is_some(), "{name}: {what} {x:?} vs {y:?}");
+        if let (Some(x), Some(y)) = (x, y) {
+            assert!((x - y).abs() <= 0.2, "{name}: {what} exact {x} km/h map {y} km/h");
+        }
+    }
+    // cr below 10 %: the summary's range, and every step both models solve `ok`.
+    for ((what, x), (_, y)) in cr_figures(e).into_iter().zip(cr_figures(m)) {
+        if let (Some(x), Some(y)) = (x, y) {
+            if x.max(y) < cr_rel_from {
+                assert!(
+                    (x - y).abs() <= 0.03 * cr_rel_from,
+                    "{name}: {what} exact {x} map {y}"
+                );
+            } else if x < 0.1 && y < 0.1 {
+                assert!(
+                    rel(x, y) <= 0.03,
+                    "{name}: {what} exact {x} map {y} ({:.2e})",
+                    rel(x, y)
+                );
+            }
+        }
+    }
+    let mut compared = 0;
+    for (a, b) in eo.series.steps.iter().zip(&mo.series.steps) {
+        if a.cavity_status == Status::Ok && b.cavity_status == Status::Ok && a.cr < 0.1 && b.cr < 0.1 {
+            compared += 1;
+            if a.cr.max(b.cr) < cr_rel_from {
+                assert!(
+                    (a.cr - b.cr).abs() <= 0.03 * cr_rel_from,
+                    "{name} at {} s: cr exact {} map {}",
+                    a.time,
+                    a.cr,
+                    b.cr
+                );
+                continue;
+            }
+            assert!(
+                rel(a.cr, b.cr) <= 0.03,
+                "{name} at {} s: cr exact {} map {} ({:.2e})",
+                a.time,
+                a.cr,
+                b.cr,
+                rel(a.cr, b.cr)
+            );
+        }
+    }
+    assert!(
+        compared >= min_compared,
+        "{name}: {compared} steps with cr below 10 % on both"
+    );
+    assert_eq!(e.steps, m.steps, "{name}");
+    assert_eq!(e.status, m.status, "{name}");
+}
+
 #[test]
 fn map_agrees_with_exact_on_the_papers_launches() {
     let o = paper();
     for k in 0..PLACEMENTS.len() {
-        let (e, m) = (&o[k].summary, &o[k + PLACEMENTS.len()].summary);
-        let name = e.placement.as_str();
-        eprintln!("{name}: exact {e:#?}\nmap {m:#?}");
-        assert_eq!(e.cavity_model, CavityModel::Exact);
-        assert_eq!(m.cavity_model, CavityModel::Map);
-        assert_eq!(m.cavity_solves, 0, "{name}: a map launch makes no solver call");
-        assert!(m.map_solves > 0);
-        for (what, x, y, tol) in [
-            ("motor energy", e.motor_energy_j, m.motor_energy_j, 2e-3),
-            ("engine energy", e.engine_energy_j, m.engine_energy_j, 2e-3),
-            ("loss energy", e.loss_energy_j, m.loss_energy_j, 2e-3),
-            ("fuel", e.fuel_g, m.fuel_g, 5e-3),
-        ] {
-            assert!(
-                rel(x, y) <= tol,
-                "{name}: {what} exact {x} map {y} ({:.2e})",
-                rel(x, y)
-            );
-        }
-        for (what, x, y) in [
-            (
-                "motor alone until",
-                e.motor_alone_until_kmh,
-                m.motor_alone_until_kmh,
-            ),
-            (
-                "motor active until",
-                e.motor_active_until_kmh,
-                m.motor_active_until_kmh,
-            ),
-        ] {
-            assert_eq!(x.is_some(), y.is_some(), "{name}: {what} {x:?} vs {y:?}");
-            if let (Some(x), Some(y)) = (x, y) {
-                assert!((x - y).abs() <= 0.2, "{name}: {what} exact {x} km/h map {y} km/h");
+        let name = o[k].summary.placement.as_str();
+        assert_map_matches_exact(name, &o[k], &o[k + PLACEMENTS.len()], 51, 0.0);
+    }
+}
+
+/// The default sweep's launch cases of the designs whose geometry `pick` accepts.
+fn default_sweep_cases(pick: impl Fn(&tcvt::design::Design) -> bool) -> Vec<LaunchCase> {
+    let spec = tcvt::sweep::default_spec().unwrap();
+    let vehicle = tcvt::vehicle::Vehicle::default();
+    (0..spec.total)
+        .map(|i| spec.design(i))
+        .filter(|g| pick(&g.design))
+        .flat_map(|g| {
+            spec.launches
+                .iter()
+                .map(|l| tcvt::sweep::runner::launch_case(&spec, &vehicle, &g, l).unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The default sweep's largest cavity with the 55° cone (R 0.044 m): at the reduction limit
+/// and the next tilt node its contacts slip grossly at every torque up to the Hertz pressure
+/// limit, so the map's lines there are never `ok`. The map must answer what the solver does,
+/// `gross_slip` below the Hertz limit and the limit from it on (it answered `hertz_pressure` at
+/// every torque, which sent the p3 launch's motor-alone steps to the engine's full load and
+/// the launch 18 km/h off the exact one, `trace_miss`).
+fn big_cavity_cases() -> Vec<LaunchCase> {
+    let cases = default_sweep_cases(|d| {
+        (d.geometry.cavity_radius - 0.044).abs() < 1e-9
+            && (d.geometry.half_cone_angle_deg - 55.0).abs() < 1e-9
+    });
+    assert_eq!(cases.len(), 3, "R 0.044 m, cone 55°: three placements");
+    cases
+}
+
+#[test]
+fn map_answers_the_solvers_status_where_a_line_is_never_ok() {
+    let case = big_cavity_cases()
+        .into_iter()
+        .find(|c| c.placement == Placement::P3Driveshaft)
+        .unwrap();
+    let solver = Solver::cpu();
+    let map = CavityMap::build_all(&solver, &[MapRequest::for_case(&case)])
+        .unwrap()
+        .remove(0);
+    let mut jobs = Vec::new();
+    for line in map.lines().iter().filter(|l| l.never.is_some()) {
+        let (t_h, _) = line
+            .hertz_limit
+            .expect("a Hertz limit inside the map at these tilts");
+        for k in 0..24 {
+            // 1e-3 T_max to 1.5 T_max, off the limit torque itself.
+            let t = 1e-3 * map.torque_max() * 1500f64.powf(k as f64 / 23.0);
+            if (t / t_h - 1.0).abs() > 1e-3 {
+                jobs.push(Job {
+                    design: 0,
+                    point: OperatingPoint {
+                        theta: line.theta,
+                        input_speed: line.input_speed,
+                        input_torque: t,
+                        ..Default::default()
+                    },
+                });
             }
         }
-        // cr below 10 %: the summary's range, and every step both models solve `ok`.
-        for ((what, x), (_, y)) in cr_figures(e).into_iter().zip(cr_figures(m)) {
-            if let (Some(x), Some(y)) = (x, y) {
-                if x < 0.1 && y < 0.1 {
-                    assert!(
-                        rel(x, y) <= 0.03,
-                        "{name}: {what} exact {x} map {y} ({:.2e})",
-                        rel(x, y)
-                    );
-                }
-            }
-        }
-        let mut compared = 0;
-        for (a, b) in o[k]
-            .series
-            .steps
-            .iter()
-            .zip(&o[k + PLACEMENTS.len()].series.steps)
-        {
-            if a.cavity_status == Status::Ok && b.cavity_status == Status::Ok && a.cr < 0.1 && b.cr < 0.1 {
-                compared += 1;
-                assert!(
-                    rel(a.cr, b.cr) <= 0.03,
-                    "{name} at {} s: cr exact {} map {} ({:.2e})",
-                    a.time,
-                    a.cr,
-                    b.cr,
-                    rel(a.cr, b.cr)
-                );
-            }
-        }
-        assert!(
-            compared > 50,
-            "{name}: {compared} steps with cr below 10 % on both"
+    }
+    let solved = solver.solve(&[*map.design()], &jobs).unwrap();
+    let mut seen = [false; 2];
+    let hertz = |s: Status| matches!(s, Status::HertzPressure | Status::HertzGeometry);
+    for (j, s) in jobs.iter().zip(&solved) {
+        let m = map.eval(&j.point);
+        let at = format!(
+            "θ {:.3}° ω {:.1} rad/s T {:.4} N·m: map {} solver {}",
+            j.point.theta.to_degrees(),
+            j.point.input_speed,
+            j.point.input_torque,
+            m.status,
+            s.status
         );
-        assert_eq!(e.steps, m.steps, "{name}");
+        assert_eq!(hertz(m.status), hertz(s.status), "{at}");
+        if s.status == Status::GrossSlip {
+            assert_eq!(m.status, Status::GrossSlip, "{at}");
+        }
+        seen[0] |= s.status == Status::GrossSlip;
+        seen[1] |= hertz(s.status);
+    }
+    assert_eq!(seen, [true, true], "both sides of the Hertz limit are checked");
+}
+
+/// The same design's three launches, map against exact within the tolerances.
+#[test]
+fn map_agrees_with_exact_on_the_largest_cavity() {
+    let cases = big_cavity_cases();
+    let mut all: Vec<LaunchCase> = Vec::new();
+    for cavity in [CavityModel::Exact, CavityModel::Map] {
+        all.extend(cases.iter().map(|c| LaunchCase { cavity, ..c.clone() }));
+    }
+    let o = run_launches(&Solver::cpu(), &all).unwrap();
+    let n = cases.len();
+    for k in 0..n {
+        let name = format!("R 0.044 m, cone 55°, {}", cases[k].placement);
+        // Without a motor the cavity slips grossly at the reduction limit from the first
+        // step on: the vehicle never gets going on either model (trace_miss on both), no
+        // step has a cr to compare.
+        let min_compared = if cases[k].placement == Placement::None {
+            0
+        } else {
+            20
+        };
+        assert_map_matches_exact(&name, &o[k], &o[k + n], min_compared, 5e-3);
     }
 }
 
@@ -243,20 +381,13 @@ fn a_vehicle_that_meets_its_trace_has_zero_miss() {
 /// paper's cases a, b, c) come out `ok`, as the sweep writes them.
 #[test]
 fn default_sweeps_table3_launches_are_ok_on_the_map() {
-    let spec = tcvt::sweep::default_spec().unwrap();
-    assert_eq!(spec.launch_cavity, CavityModel::Map, "the sweeps' default");
-    let vehicle = tcvt::vehicle::Vehicle::default();
+    assert_eq!(
+        tcvt::sweep::default_spec().unwrap().launch_cavity,
+        CavityModel::Map,
+        "the sweeps' default"
+    );
     let table3 = tcvt::design::Design::default();
-    let cases: Vec<LaunchCase> = (0..spec.total)
-        .map(|i| spec.design(i))
-        .filter(|g| g.design.geometry == table3.geometry)
-        .flat_map(|g| {
-            spec.launches
-                .iter()
-                .map(|l| tcvt::sweep::runner::launch_case(&spec, &vehicle, &g, l).unwrap())
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let cases = default_sweep_cases(|d| d.geometry == table3.geometry);
     let placements: Vec<Placement> = cases.iter().map(|c| c.placement).collect();
     assert_eq!(placements.len(), 3, "{placements:?}");
     for p in PLACEMENTS {

@@ -594,6 +594,25 @@ impl CavityMap {
         };
         let (i, fu) = cell(self.ratio_coordinate(rho.ln()), N_RATIO);
         let (j, fw) = cell((op.input_speed.ln() - self.lw0) / self.dlw, N_SPEED);
+        let lt = t.ln();
+        // The Hertz hard limits first: past them the solver answers the limit whatever the
+        // slip solve found (gross slip included; physics::validity::apply). The limit torque
+        // is interpolated linearly in ln T over the cell's two tilts (it does not depend on
+        // the speed).
+        let ln_hertz = |ii: usize| {
+            self.lines[line_index(ii, 0)]
+                .hertz_limit
+                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.ln())
+        };
+        let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
+        if lt >= ln_h {
+            let side = if fu < 0.5 { [i, i + 1] } else { [i + 1, i] };
+            res.status = side
+                .iter()
+                .find_map(|&ii| self.lines[line_index(ii, 0)].hertz_limit.map(|(_, st)| st))
+                .unwrap_or(Status::HertzPressure);
+            return res;
+        }
         // The boundary and the status below it: bilinear in ln T_lo over the cell's corners.
         let corners = [
             (line_index(i, j), (1.0 - fu) * (1.0 - fw)),
@@ -616,25 +635,8 @@ impl CavityMap {
                 heaviest = (l, w);
             }
         }
-        let lt = t.ln();
         if lt < ln_lo - 1e-12 && self.lines[heaviest.0].below != Status::Ok {
             res.status = self.lines[heaviest.0].below;
-            return res;
-        }
-        // The Hertz hard limits: the limit torque interpolated linearly in ln T over the
-        // cell's two tilts (it does not depend on the speed).
-        let ln_hertz = |ii: usize| {
-            self.lines[line_index(ii, 0)]
-                .hertz_limit
-                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.ln())
-        };
-        let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
-        if lt >= ln_h {
-            let side = if fu < 0.5 { [i, i + 1] } else { [i + 1, i] };
-            res.status = side
-                .iter()
-                .find_map(|&ii| self.lines[line_index(ii, 0)].hertz_limit.map(|(_, st)| st))
-                .unwrap_or(Status::HertzPressure);
             return res;
         }
         // Every line at the query torque on its own axis, then cubic in u (Catmull-Rom over
@@ -804,15 +806,21 @@ fn narrow(b: &mut Bracket, ts: &[f64], st: &[Status], first: bool) {
         first_ok += 1;
     }
     if first && first_ok == n {
-        b.never = Some(st[n - 1]);
+        // Not ok even at T_max: the line's status is its light-load one (gross_slip at a
+        // tilt whose contacts cannot carry the cam's load without sliding), the heaviest
+        // probe's that is not a Hertz limit. The Hertz limits come from the tilt alone
+        // ([`Line::hertz_limit`]): [`CavityMap::eval`] answers them from their torque on
+        // and this status below it, as the solver does.
+        b.never = Some(
+            st.iter()
+                .rev()
+                .copied()
+                .find(|&s| !is_hertz(s))
+                .unwrap_or(st[n - 1]),
+        );
         return;
     }
     if first {
-        if first_ok == n {
-            // Not ok even at T_max.
-            b.never = Some(st[n - 1]);
-            return;
-        }
         if first_ok == 0 {
             b.ok_to_floor = true;
             b.hi = ts[0];
