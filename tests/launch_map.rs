@@ -169,31 +169,38 @@ fn default_sweep_cases(pick: impl Fn(&tcvt::design::Design) -> bool) -> Vec<Laun
         .collect()
 }
 
-/// The default sweep's largest cavity with the 55° cone (R 0.044 m): at the reduction limit
-/// and the next tilt node its contacts slip grossly at every torque up to the Hertz pressure
-/// limit, so the map's lines there are never `ok`. The map must answer what the solver does,
-/// `gross_slip` below the Hertz limit and the limit from it on (it answered `hertz_pressure` at
-/// every torque, which sent the p3 launch's motor-alone steps to the engine's full load and
-/// the launch 18 km/h off the exact one, `trace_miss`).
-fn big_cavity_cases() -> Vec<LaunchCase> {
+/// The default sweep's launch cases of its largest cavity (R 0.044 m) with half-cone angle
+/// `cone` [deg], one per placement.
+fn big_cavity_cases(cone: f64) -> Vec<LaunchCase> {
     let cases = default_sweep_cases(|d| {
         (d.geometry.cavity_radius - 0.044).abs() < 1e-9
-            && (d.geometry.half_cone_angle_deg - 55.0).abs() < 1e-9
+            && (d.geometry.half_cone_angle_deg - cone).abs() < 1e-9
     });
-    assert_eq!(cases.len(), 3, "R 0.044 m, cone 55°: three placements");
+    assert_eq!(cases.len(), 3, "R 0.044 m, cone {cone}°: three placements");
     cases
 }
 
+/// The map of one of those cases.
+fn big_cavity_map(cone: f64, placement: Placement) -> CavityMap {
+    let case = big_cavity_cases(cone)
+        .into_iter()
+        .find(|c| c.placement == placement)
+        .unwrap();
+    CavityMap::build_all(&Solver::cpu(), &[MapRequest::for_case(&case)])
+        .unwrap()
+        .remove(0)
+}
+
+/// The largest cavity with the 55° cone: at the reduction limit and the next tilt node its
+/// contacts slip grossly at every torque up to the Hertz pressure limit, so the map's lines
+/// there are never `ok`. The map must answer what the solver does, `gross_slip` below the
+/// Hertz limit and the limit from it on (it answered `hertz_pressure` at every torque, which
+/// sent the p3 launch's motor-alone steps to the engine's full load and the launch 18 km/h
+/// off the exact one, `trace_miss`).
 #[test]
 fn map_answers_the_solvers_status_where_a_line_is_never_ok() {
-    let case = big_cavity_cases()
-        .into_iter()
-        .find(|c| c.placement == Placement::P3Driveshaft)
-        .unwrap();
     let solver = Solver::cpu();
-    let map = CavityMap::build_all(&solver, &[MapRequest::for_case(&case)])
-        .unwrap()
-        .remove(0);
+    let map = big_cavity_map(55.0, Placement::P3Driveshaft);
     let mut jobs = Vec::new();
     for line in map.lines().iter().filter(|l| l.never.is_some()) {
         let (t_h, _) = line
@@ -238,10 +245,72 @@ fn map_answers_the_solvers_status_where_a_line_is_never_ok() {
     assert_eq!(seen, [true, true], "both sides of the Hertz limit are checked");
 }
 
+/// The largest cavity with the 60° cone: at the reduction limit its contacts carry a band of
+/// loads only, between a light-load gross slip (too little clamping) and a heavy-load one (too
+/// little traction, below the Hertz limit). The map must answer that band `ok` (it took the
+/// line for never `ok`: its boundary search looked for an `ok` run up to T_max), to within a
+/// node spacing of each status change (the nodes place the band's upper end half-way
+/// between two of them).
+#[test]
+fn map_carries_a_band_of_loads_below_a_heavy_load_gross_slip() {
+    let solver = Solver::cpu();
+    let map = big_cavity_map(60.0, Placement::None);
+    let n = 48;
+    let mut jobs = Vec::new();
+    for line in &map.lines()[..6] {
+        for k in 0..n {
+            let t = 1e-3 * map.torque_max() * 1e3f64.powf(k as f64 / (n - 1) as f64);
+            jobs.push(Job {
+                design: 0,
+                point: OperatingPoint {
+                    theta: line.theta,
+                    input_speed: line.input_speed,
+                    input_torque: t,
+                    ..Default::default()
+                },
+            });
+        }
+    }
+    let solved = solver.solve(&[*map.design()], &jobs).unwrap();
+    let (mut ok_checked, mut checked) = (0, 0);
+    for (l, line) in map.lines()[..6].iter().enumerate() {
+        assert_eq!(line.theta, map.design().theta_limit());
+        let (pts, st) = (&jobs[l * n..(l + 1) * n], &solved[l * n..(l + 1) * n]);
+        let spacing = (map.torque_max() / line.boundary_torque).ln() / 15.0;
+        // ln T of the solver's status changes (half-way between two points).
+        let changes: Vec<f64> = (1..n)
+            .filter(|&k| st[k].status != st[k - 1].status)
+            .map(|k| 0.5 * (pts[k].point.input_torque * pts[k - 1].point.input_torque).ln())
+            .collect();
+        assert!(
+            st.iter().any(|r| r.status == Status::Ok) && st.last().unwrap().status != Status::Ok,
+            "line {l}: a band of ok loads below T_max"
+        );
+        for (j, s) in pts.iter().zip(st) {
+            let lt = j.point.input_torque.ln();
+            if changes.iter().any(|c| (lt - c).abs() <= spacing) {
+                continue;
+            }
+            let m = map.eval(&j.point);
+            assert_eq!(
+                m.status, s.status,
+                "line {l} (ω {:.1} rad/s) at {:.3} N·m",
+                line.input_speed, j.point.input_torque
+            );
+            checked += 1;
+            ok_checked += (s.status == Status::Ok) as usize;
+        }
+    }
+    assert!(
+        ok_checked >= 6 && checked > 100,
+        "{ok_checked} ok of {checked} checked"
+    );
+}
+
 /// The same design's three launches, map against exact within the tolerances.
 #[test]
 fn map_agrees_with_exact_on_the_largest_cavity() {
-    let cases = big_cavity_cases();
+    let cases = big_cavity_cases(55.0);
     let mut all: Vec<LaunchCase> = Vec::new();
     for cavity in [CavityModel::Exact, CavityModel::Map] {
         all.extend(cases.iter().map(|c| LaunchCase { cavity, ..c.clone() }));

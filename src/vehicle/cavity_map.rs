@@ -806,6 +806,22 @@ fn narrow(b: &mut Bracket, ts: &[f64], st: &[Status], first: bool) {
         first_ok += 1;
     }
     if first && first_ok == n {
+        // No `ok` run up to T_max: the contacts may still carry a band of loads below a
+        // heavy-load gross slip (near the reduction limit of a large cavity, light loads slip
+        // for want of clamping and heavy ones for want of traction). The boundary is then
+        // the foot of the highest `ok` run; the nodes above the band answer their own
+        // status (`line_at`: the nearer node's).
+        if let Some(top) = st.iter().rposition(|&s| s == Status::Ok) {
+            first_ok = top;
+            while first_ok > 0 && (st[first_ok - 1] == Status::Ok || heavy_side(st[first_ok - 1])) {
+                first_ok -= 1;
+            }
+            while st[first_ok] != Status::Ok {
+                first_ok += 1;
+            }
+        }
+    }
+    if first && first_ok == n {
         // Not ok even at T_max: the line's status is its light-load one (gross_slip at a
         // tilt whose contacts cannot carry the cam's load without sliding), the heaviest
         // probe's that is not a Hertz limit. The Hertz limits come from the tilt alone
