@@ -13,7 +13,8 @@
 //!   input reduction.
 //! - **Torque axis** per (θ, ω) line, [`N_TORQUE`] nodes uniform in ln T from that line's
 //!   **boundary** `T_lo` (the lightest load the cavity still carries: below it the solver
-//!   finds `gross_slip`, or `no_load` with a preload) to `T_max`. The boundary is located by
+//!   finds `gross_slip`, or `no_load` with a preload; the foot of the highest `ok` run where
+//!   a heavy-load gross slip ends it below `T_max`) to `T_max`. The boundary is located by
 //!   a bracketing search of [`BOUNDARY_ROUNDS`] batch solves (all lines of all designs in
 //!   each); the Hertz validity limit per tilt from the cam load alone ([`Line::hertz_limit`]).
 //!
@@ -126,12 +127,15 @@ pub struct Line {
     pub theta: f64,
     pub ratio_ideal: f64,
     pub input_speed: f64,
-    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok`.
+    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok` (of its
+    /// highest `ok` run, where a heavy-load gross slip ends the run below T_max).
     pub boundary_torque: f64,
     /// Status below the boundary (gross_slip, no_load; ok where the line is ok down to
     /// T_max·[`FLOOR`]).
     pub below: Status,
-    /// The line is not `ok` at any torque (e.g. infeasible geometry): its status.
+    /// The line is not `ok` at any torque (e.g. infeasible geometry, or gross slip up to the
+    /// Hertz limit): its status below the Hertz limit ([`CavityMap::eval`] answers the limit
+    /// from [`Line::hertz_limit`] on).
     pub never: Option<Status>,
     /// The lightest torque past a Hertz hard limit at this tilt [N·m] and that limit's status
     /// (`hertz_geometry` or `hertz_pressure`, docs/validity.md); None: none below
