@@ -13,7 +13,8 @@
 //!   input reduction.
 //! - **Torque axis** per (θ, ω) line, [`N_TORQUE`] nodes uniform in ln T from that line's
 //!   **boundary** `T_lo` (the lightest load the cavity still carries: below it the solver
-//!   finds `gross_slip`, or `no_load` with a preload) to `T_max`. The boundary is located by
+//!   finds `gross_slip`, or `no_load` with a preload; the foot of the highest `ok` run where
+//!   a heavy-load gross slip ends it below `T_max`) to `T_max`. The boundary is located by
 //!   a bracketing search of [`BOUNDARY_ROUNDS`] batch solves (all lines of all designs in
 //!   each); the Hertz validity limit per tilt from the cam load alone ([`Line::hertz_limit`]).
 //!
@@ -140,13 +141,16 @@ pub struct Line {
     pub theta: f64,
     pub ratio_ideal: f64,
     pub input_speed: f64,
-    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok` (negative
+    /// The boundary torque T_lo [N·m]: the lightest load of the line that is `ok` (of its
+    /// highest `ok` run, where a heavy-load gross slip ends the run below T_max; negative
     /// on the reverse branch).
     pub boundary_torque: f64,
     /// Status below the boundary (gross_slip, no_load; ok where the line is ok down to
     /// T_max·[`FLOOR`]).
     pub below: Status,
-    /// The line is not `ok` at any torque (e.g. infeasible geometry): its status.
+    /// The line is not `ok` at any torque (e.g. infeasible geometry, or gross slip up to the
+    /// Hertz limit): its status below the Hertz limit ([`CavityMap::eval`] answers the limit
+    /// from [`Line::hertz_limit`] on).
     pub never: Option<Status>,
     /// The lightest torque past a Hertz hard limit at this tilt [N·m] and that limit's status
     /// (`hertz_geometry` or `hertz_pressure`, docs/validity.md); None: none below
@@ -658,6 +662,25 @@ impl CavityMap {
         };
         let (i, fu) = cell(self.ratio_coordinate(rho.ln()), N_RATIO);
         let (j, fw) = cell((op.input_speed.ln() - self.lw0) / self.dlw, N_SPEED);
+        let lt = t.ln();
+        // The Hertz hard limits first: past them the solver answers the limit whatever the
+        // slip solve found (gross slip included; physics::validity::apply). The limit torque
+        // is interpolated linearly in ln T over the cell's two tilts (it does not depend on
+        // the speed).
+        let ln_hertz = |ii: usize| {
+            self.lines[line_index(ii, 0)]
+                .hertz_limit
+                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.abs().ln())
+        };
+        let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
+        if lt >= ln_h {
+            let side = if fu < 0.5 { [i, i + 1] } else { [i + 1, i] };
+            res.status = side
+                .iter()
+                .find_map(|&ii| self.lines[line_index(ii, 0)].hertz_limit.map(|(_, st)| st))
+                .unwrap_or(Status::HertzPressure);
+            return res;
+        }
         // The boundary and the status below it: bilinear in ln T_lo over the cell's corners.
         let corners = [
             (line_index(i, j), (1.0 - fu) * (1.0 - fw)),
@@ -680,25 +703,8 @@ impl CavityMap {
                 heaviest = (l, w);
             }
         }
-        let lt = t.ln();
         if lt < ln_lo - 1e-12 && self.lines[heaviest.0].below != Status::Ok {
             res.status = self.lines[heaviest.0].below;
-            return res;
-        }
-        // The Hertz hard limits: the limit torque interpolated linearly in ln T over the
-        // cell's two tilts (it does not depend on the speed).
-        let ln_hertz = |ii: usize| {
-            self.lines[line_index(ii, 0)]
-                .hertz_limit
-                .map_or(self.ln_torque_max + HERTZ_SEARCH_MAX.ln(), |(t, _)| t.abs().ln())
-        };
-        let ln_h = (1.0 - fu) * ln_hertz(i) + fu * ln_hertz(i + 1);
-        if lt >= ln_h {
-            let side = if fu < 0.5 { [i, i + 1] } else { [i + 1, i] };
-            res.status = side
-                .iter()
-                .find_map(|&ii| self.lines[line_index(ii, 0)].hertz_limit.map(|(_, st)| st))
-                .unwrap_or(Status::HertzPressure);
             return res;
         }
         // Every line at the query torque on its own axis, then cubic in u (Catmull-Rom over
@@ -871,15 +877,37 @@ fn narrow(b: &mut Bracket, ts: &[f64], st: &[Status], first: bool) {
         first_ok += 1;
     }
     if first && first_ok == n {
-        b.never = Some(st[n - 1]);
+        // No `ok` run up to T_max: the contacts may still carry a band of loads below a
+        // heavy-load gross slip (near the reduction limit of a large cavity, light loads slip
+        // for want of clamping and heavy ones for want of traction). The boundary is then
+        // the foot of the highest `ok` run; the nodes above the band answer their own
+        // status (`line_at`: the nearer node's).
+        if let Some(top) = st.iter().rposition(|&s| s == Status::Ok) {
+            first_ok = top;
+            while first_ok > 0 && (st[first_ok - 1] == Status::Ok || heavy_side(st[first_ok - 1])) {
+                first_ok -= 1;
+            }
+            while st[first_ok] != Status::Ok {
+                first_ok += 1;
+            }
+        }
+    }
+    if first && first_ok == n {
+        // Not ok even at T_max: the line's status is its light-load one (gross_slip at a
+        // tilt whose contacts cannot carry the cam's load without sliding), the heaviest
+        // probe's that is not a Hertz limit. The Hertz limits come from the tilt alone
+        // ([`Line::hertz_limit`]): [`CavityMap::eval`] answers them from their torque on
+        // and this status below it, as the solver does.
+        b.never = Some(
+            st.iter()
+                .rev()
+                .copied()
+                .find(|&s| !is_hertz(s))
+                .unwrap_or(st[n - 1]),
+        );
         return;
     }
     if first {
-        if first_ok == n {
-            // Not ok even at T_max.
-            b.never = Some(st[n - 1]);
-            return;
-        }
         if first_ok == 0 {
             b.ok_to_floor = true;
             b.hi = ts[0];
