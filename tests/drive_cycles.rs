@@ -474,3 +474,53 @@ fn a_sweep_runs_the_cycles_it_names_and_refuses_unknown_ones() {
         );
     }
 }
+
+/// A trace step rerun at full load whose downstream motor at its available torque would carry
+/// the car past the trace holds the motor back: to what puts the car exactly on the trace, or
+/// to nothing where the engine alone already passes it (the first 60 s of WLTC at 0.05 s on the
+/// map: a hand-over at 54 s where the engine at full load alone outruns the trace).
+#[test]
+fn a_full_load_rerun_holds_a_downstream_motor_to_the_trace() {
+    let Profile::Table { times, speeds } = Profile::cycle("wltc_3b").unwrap() else {
+        panic!("a cycle is a table")
+    };
+    let n = times.iter().take_while(|&&t| t <= 60.0).count();
+    let profile = Profile::Table {
+        times: times[..n].to_vec(),
+        speeds: speeds[..n].to_vec(),
+    };
+    let cases: Vec<LaunchCase> = [Placement::P3Driveshaft, Placement::P4Wheels]
+        .into_iter()
+        .map(|p| LaunchCase {
+            profile: profile.clone(),
+            dt: 0.05,
+            cavity: CavityModel::Map,
+            ..LaunchCase::paper(p)
+        })
+        .collect();
+    for o in run_launches(&Solver::cpu(), &cases).unwrap() {
+        let s = &o.series.steps;
+        let mut held = 0;
+        for k in 0..s.len() - 1 {
+            let r = &s[k];
+            if r.step_status.as_str() == "engine_overload"
+                && r.motor_torque < r.motor_available_torque * (1.0 - 1e-9)
+            {
+                held += 1;
+                assert!(
+                    r.motor_torque == 0.0 || s[k + 1].speed_deficit().abs() < 1e-9,
+                    "{} t {}: motor {} N·m, next step {} m/s off the trace",
+                    o.summary.placement,
+                    r.time,
+                    r.motor_torque,
+                    s[k + 1].speed_deficit()
+                );
+            }
+        }
+        assert!(
+            held >= 1,
+            "{}: no full-load step held its motor",
+            o.summary.placement
+        );
+    }
+}

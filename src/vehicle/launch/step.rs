@@ -218,7 +218,10 @@ impl StepRecord {
         self.engine_power.abs() + self.motor_power.abs() + self.wheel_power.abs()
     }
 
-    /// Trace speed − achieved speed [m/s] (≥ 0: the vehicle never runs ahead of its trace).
+    /// Trace speed − achieved speed [m/s]: ≥ 0 but for the step after a full-load rerun that
+    /// gave more than the trace needed (a p1/p2 motor at its available torque, or the engine's
+    /// ratio choice at full load; a p3/p4 motor is held to the trace): measured up to 0.25
+    /// km/h ahead on UDDS at 0.05 s (docs/model.md, Trace following).
     pub fn speed_deficit(&self) -> f64 {
         self.trace_speed - self.speed
     }
@@ -422,26 +425,56 @@ fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstre
     // Forward: the motor at its available torque, the acceleration from Eq. 28 with the
     // driveshaft and wheel inertias, through the differential in whichever direction the
     // power flows (ε on forward flow, 1/ε on reverse flow: Stage).
-    let tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, w6);
-    let t6 = t6c + tm3;
-    let x = fx.shaft.forward(t6);
-    let tm4 = motor_avail(case, p.limits, Placement::P4Wheels, p.w8);
     let (rw, rtd, it) = (b.tire_radius, d.differential_ratio, d.driveshaft_inertia);
     let load = rw * road_load(b, &veh.road, p.v);
-    // T_8d = g·T_7 with g = ε/RT_d (T_7 ≥ 0) or 1/(ε RT_d) (T_7 < 0), T_7 = x − I_T a/(r_w RT_d):
-    // linear in a on each side, so try forward flow first and take reverse flow if T_7 < 0.
-    let accel = |g: f64| -> f64 {
-        let m_eff = rw * b.mass + 4.0 * b.wheel_inertia / rw + g * it / (rtd * rw);
-        (g * x + tm4 - load) / m_eff
-    };
     let eps = d.differential_efficiency;
-    let mut a = accel(eps / rtd);
-    if x - it * a / (rw * rtd) < 0.0 {
-        a = accel(1.0 / (eps * rtd));
+    // The acceleration with the downstream motors at (tm3, tm4), and shaft 6's output x.
+    let forward = |tm3: f64, tm4: f64| -> (f64, f64) {
+        let x = fx.shaft.forward(t6c + tm3);
+        // T_8d = g·T_7 with g = ε/RT_d (T_7 ≥ 0) or 1/(ε RT_d) (T_7 < 0), T_7 = x − I_T a/(r_w
+        // RT_d): linear in a on each side, so try forward flow first and take reverse flow
+        // if T_7 < 0.
+        let accel = |g: f64| -> f64 {
+            let m_eff = rw * b.mass + 4.0 * b.wheel_inertia / rw + g * it / (rtd * rw);
+            (g * x + tm4 - load) / m_eff
+        };
+        let mut a = accel(eps / rtd);
+        if x - it * a / (rw * rtd) < 0.0 {
+            a = accel(1.0 / (eps * rtd));
+        }
+        if p.v <= 0.0 {
+            a = a.max(0.0);
+        }
+        (a, x)
+    };
+    let mut tm3 = motor_avail(case, p.limits, Placement::P3Driveshaft, w6);
+    let mut tm4 = motor_avail(case, p.limits, Placement::P4Wheels, p.w8);
+    let (mut a, mut x) = forward(tm3, tm4);
+    if case.profile.is_prescribed() && a > p.a && tm3 + tm4 > 0.0 {
+        // A trace step rerun at full load whose downstream motor, at its available torque,
+        // would carry the car past the trace (the demand solve had asked less of it): the
+        // motor gives what brings the car exactly onto the trace (a grows with its torque;
+        // bisection to round-off), so the vehicle never runs ahead.
+        let at = |f: f64| forward(f * tm3, f * tm4).0;
+        if at(0.0) >= p.a {
+            tm3 = 0.0;
+            tm4 = 0.0;
+        } else {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if at(mid) > p.a {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            tm3 *= lo;
+            tm4 *= lo;
+        }
+        (a, x) = forward(tm3, tm4);
     }
-    if p.v <= 0.0 {
-        a = a.max(0.0);
-    }
+    let t6 = t6c + tm3;
     let dw6 = a / (rw * rtd);
     let t7 = x - it * dw6;
     let t8d = fx.diff.forward(t7);
