@@ -1208,31 +1208,25 @@ mod tests {
         let m = map();
         let rev = m.reverse_branch().expect("asked for");
         assert!(m.solves() > rev.solves());
-        let mut checked = 0;
-        for (l, line) in rev.lines().iter().enumerate().step_by(5) {
+        for line in rev.lines() {
             assert!(line.boundary_torque < 0.0 || line.never.is_some());
-            for n in rev.line_nodes(l).iter().filter(|n| n.status == Status::Ok) {
-                let r = m.eval(&OperatingPoint {
-                    theta: line.theta,
-                    input_speed: line.input_speed,
-                    input_torque: n.input_torque,
-                    ..Default::default()
-                });
-                assert_eq!(r.status, Status::Ok);
-                assert!(n.input_torque < 0.0 && r.output_torque < 0.0 && r.input_power < 0.0);
-                assert!(
-                    r.efficiency > 0.0 && r.efficiency < 1.0,
-                    "line {l}: η {}",
-                    r.efficiency
-                );
-                assert!(r.cr < 0.0 && r.ratio > line.ratio_ideal, "line {l}: cr {}", r.cr);
-                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
-                assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
-                assert!(close(r.efficiency, n.efficiency), "line {l}");
-                assert!(close(r.ratio, n.ratio), "line {l}");
-                assert!(close(r.output_torque, n.output_torque), "line {l}");
-                checked += 1;
-            }
+        }
+        let mut checked = 0;
+        for (l, n, r) in at_ok_nodes(m, rev, 5) {
+            assert_eq!(r.status, Status::Ok);
+            assert!(n.input_torque < 0.0 && r.output_torque < 0.0 && r.input_power < 0.0);
+            assert!(
+                r.efficiency > 0.0 && r.efficiency < 1.0,
+                "line {l}: η {}",
+                r.efficiency
+            );
+            assert!(r.cr < 0.0 && r.ratio > r.ratio_ideal, "line {l}: cr {}", r.cr);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
+            assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
+            assert!(close(r.efficiency, n.efficiency), "line {l}");
+            assert!(close(r.ratio, n.ratio), "line {l}");
+            assert!(close(r.output_torque, n.output_torque), "line {l}");
+            checked += 1;
         }
         assert!(checked > 50, "{checked} reverse nodes checked");
         // Between the nodes (mid-cell in tilt, speed and load) against exact solves.
@@ -1313,25 +1307,39 @@ mod tests {
         assert_eq!(m.theta_for_ideal_ratio(9.0), theta_for_ideal_ratio(&d, 9.0));
     }
 
-    /// At its nodes the map returns what the solver found there.
-    #[test]
-    fn eval_reproduces_the_nodes() {
-        let m = map();
-        for (l, line) in m.lines().iter().enumerate().step_by(7) {
-            for n in m.line_nodes(l).iter().filter(|n| n.status == Status::Ok) {
+    /// `m.eval` at the `ok` nodes of every `step`-th line of `branch` (`m` or its reverse
+    /// branch): (line, node, answer).
+    fn at_ok_nodes<'a>(
+        m: &CavityMap,
+        branch: &'a CavityMap,
+        step: usize,
+    ) -> Vec<(usize, &'a Node, CavityResult)> {
+        let mut out = Vec::new();
+        for (l, line) in branch.lines().iter().enumerate().step_by(step) {
+            for n in branch.line_nodes(l).iter().filter(|n| n.status == Status::Ok) {
                 let r = m.eval(&OperatingPoint {
                     theta: line.theta,
                     input_speed: line.input_speed,
                     input_torque: n.input_torque,
                     ..Default::default()
                 });
-                assert_eq!(r.status, Status::Ok);
-                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
-                assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
-                assert!(close(r.efficiency, n.efficiency), "line {l}");
-                assert!(close(r.ratio, n.ratio), "line {l}");
-                assert!(close(r.output_torque, n.output_torque), "line {l}");
+                out.push((l, n, r));
             }
+        }
+        out
+    }
+
+    /// At its nodes the map returns what the solver found there.
+    #[test]
+    fn eval_reproduces_the_nodes() {
+        let m = map();
+        for (l, n, r) in at_ok_nodes(m, m, 7) {
+            assert_eq!(r.status, Status::Ok);
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-3);
+            assert!(close(r.cr, n.cr), "line {l}: cr {} vs {}", r.cr, n.cr);
+            assert!(close(r.efficiency, n.efficiency), "line {l}");
+            assert!(close(r.ratio, n.ratio), "line {l}");
+            assert!(close(r.output_torque, n.output_torque), "line {l}");
         }
     }
 

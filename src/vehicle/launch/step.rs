@@ -294,6 +294,24 @@ fn cavity_side(case: &LaunchCase, fx: &Fixed, p: &Plan) -> Cavity {
     }
 }
 
+impl Upstream {
+    /// The upstream side at engine speed `w2` and CVT input speed `w3` from the torques
+    /// [T_2, T_eng, T_m1, T_m2] and the cavity's input torque (shaft 3 takes T_3 − T_m2 from
+    /// the input reduction).
+    fn of(w2: f64, w3: f64, cav: &Cavity, [t2, t_eng, tm1, tm2]: [f64; 4], needed: f64) -> Upstream {
+        Upstream {
+            w2,
+            w3,
+            t2,
+            t3_in: cav.t3 - tm2,
+            t_eng,
+            tm1,
+            tm2,
+            needed,
+        }
+    }
+}
+
 fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) -> Upstream {
     let veh = &case.vehicle;
     let e = &veh.engine;
@@ -302,16 +320,7 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
     if matches!(p.mode, Mode::FullLoad | Mode::RegenLimited) {
         let (t_eng, tm1, tm2) = fixed_torques(case, p, w2, w3);
         let t2 = t_eng + tm1 - e.inertia * dw_eng;
-        return Upstream {
-            w2,
-            w3,
-            t2,
-            t3_in: cav.t3 - tm2,
-            t_eng,
-            tm1,
-            tm2,
-            needed: f64::INFINITY,
-        };
+        return Upstream::of(w2, w3, cav, [t2, t_eng, tm1, tm2], f64::INFINITY);
     }
     if p.phase == Phase::Regen {
         // Reverse flow: the engine, motored at fuel cut-off, gives −T_f (and its inertia's
@@ -327,16 +336,7 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
                 (t2, 0.0, cav.t3 - fx.ired.forward(t2))
             }
         };
-        return Upstream {
-            w2,
-            w3,
-            t2,
-            t3_in: cav.t3 - tm2,
-            t_eng,
-            tm1,
-            tm2,
-            needed: tm1 + tm2,
-        };
+        return Upstream::of(w2, w3, cav, [t2, t_eng, tm1, tm2], tm1 + tm2);
     }
     // The engine covers what the cavity takes, after the motor's share (with the clutch open
     // the motor upstream of the CVT idles).
@@ -350,20 +350,12 @@ fn upstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity, dw_eng: f64) 
         0.0
     };
     let tm1 = motor_avail(case, p.limits, Placement::P1Engine, w2).min(need1);
-    Upstream {
-        w2,
-        w3,
-        t2,
-        t3_in: cav.t3 - tm2,
-        t_eng: t2 + e.inertia * dw_eng - tm1,
-        tm1,
-        tm2,
-        needed: match case.placement {
-            Placement::P1Engine => need1,
-            Placement::P2CvtInput => need2,
-            _ => 0.0,
-        },
-    }
+    let needed = match case.placement {
+        Placement::P1Engine => need1,
+        Placement::P2CvtInput => need2,
+        _ => 0.0,
+    };
+    Upstream::of(w2, w3, cav, [t2, t2 + e.inertia * dw_eng - tm1, tm1, tm2], needed)
 }
 
 fn downstream(case: &LaunchCase, fx: &Fixed, p: &Plan, cav: &Cavity) -> Downstream {
