@@ -197,6 +197,19 @@ fn big_cavity_map(cone: f64, placement: Placement) -> CavityMap {
 /// Hertz limit and the limit from it on (it answered `hertz_pressure` at every torque, which
 /// sent the p3 launch's motor-alone steps to the engine's full load and the launch 18 km/h
 /// off the exact one, `trace_miss`).
+/// A job of design 0 on a map line's tilt and speed at input torque `t`.
+fn line_job(line: &tcvt::vehicle::cavity_map::Line, t: f64) -> Job {
+    Job {
+        design: 0,
+        point: OperatingPoint {
+            theta: line.theta,
+            input_speed: line.input_speed,
+            input_torque: t,
+            ..Default::default()
+        },
+    }
+}
+
 #[test]
 fn map_answers_the_solvers_status_where_a_line_is_never_ok() {
     let solver = Solver::cpu();
@@ -210,15 +223,7 @@ fn map_answers_the_solvers_status_where_a_line_is_never_ok() {
             // 1e-3 T_max to 1.5 T_max, off the limit torque itself.
             let t = 1e-3 * map.torque_max() * 1500f64.powf(k as f64 / 23.0);
             if (t / t_h - 1.0).abs() > 1e-3 {
-                jobs.push(Job {
-                    design: 0,
-                    point: OperatingPoint {
-                        theta: line.theta,
-                        input_speed: line.input_speed,
-                        input_torque: t,
-                        ..Default::default()
-                    },
-                });
+                jobs.push(line_job(line, t));
             }
         }
     }
@@ -260,15 +265,7 @@ fn map_carries_a_band_of_loads_below_a_heavy_load_gross_slip() {
     for line in &map.lines()[..6] {
         for k in 0..n {
             let t = 1e-3 * map.torque_max() * 1e3f64.powf(k as f64 / (n - 1) as f64);
-            jobs.push(Job {
-                design: 0,
-                point: OperatingPoint {
-                    theta: line.theta,
-                    input_speed: line.input_speed,
-                    input_torque: t,
-                    ..Default::default()
-                },
-            });
+            jobs.push(line_job(line, t));
         }
     }
     let solved = solver.solve(&[*map.design()], &jobs).unwrap();

@@ -524,17 +524,7 @@ fn launch_figures_have_short_ticks_no_overlap_and_a_colour_bar() {
         "fig_cvt_state",
     ] {
         let p = out.path().join(format!("{stem}.svg"));
-        let svg = parse_svg(&p);
-        assert_no_overlap(&svg, &p);
-        // Tick labels are short decimals: "1000", never "1000.0".
-        for t in &svg.texts {
-            let s = t.text.as_str();
-            assert!(
-                !(s.ends_with(".0") && s[..s.len() - 2].parse::<f64>().is_ok()),
-                "{}: tick label {s:?}",
-                p.display()
-            );
-        }
+        let svg = parse_figure_svg(&p);
         for placement in ["none", "p4_wheels", "p3_driveshaft"] {
             assert!(svg.has(placement), "{}: no legend entry {placement}", p.display());
         }
@@ -556,6 +546,22 @@ fn launch_figures_have_short_ticks_no_overlap_and_a_colour_bar() {
 /// engine and motor cannot follow (0 → 80 km/h in 4 s: a trace miss), a cruise, a stop
 /// (overrun) and 4 s at rest; in debug on the exact cavity model at 0.5 s steps.
 const CYCLE_CSV: &str = "time_s,speed_kmh\n0,0\n2,0\n6,80\n12,80\n18,0\n22,0\n";
+
+/// A figure's SVG, parsed, with its labels not overlapping and its tick labels short
+/// decimals ("1000", never "1000.0").
+fn parse_figure_svg(p: &std::path::Path) -> Svg {
+    let svg = parse_svg(p);
+    assert_no_overlap(&svg, p);
+    for t in &svg.texts {
+        let s = t.text.as_str();
+        assert!(
+            !(s.ends_with(".0") && s[..s.len() - 2].parse::<f64>().is_ok()),
+            "{}: tick label {s:?}",
+            p.display()
+        );
+    }
+    svg
+}
 
 fn hex(c: plotters::style::RGBColor) -> String {
     format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
@@ -607,16 +613,7 @@ fn cycle_figures_draw_the_trace_the_phases_the_status_and_the_engine_seconds() {
     ];
     for stem in stems {
         let p = out.path().join(format!("{stem}.svg"));
-        let svg = parse_svg(&p);
-        assert_no_overlap(&svg, &p);
-        for t in &svg.texts {
-            let s = t.text.as_str();
-            assert!(
-                !(s.ends_with(".0") && s[..s.len() - 2].parse::<f64>().is_ok()),
-                "{}: tick label {s:?}",
-                p.display()
-            );
-        }
+        let svg = parse_figure_svg(&p);
         for placement in ["none", "p4_wheels"] {
             assert!(
                 svg.texts.iter().any(|t| t.text.starts_with(placement)),
