@@ -282,7 +282,14 @@ fn sweep_with_file_limit(file: &Path, out: &Path, limit: u64) -> (Option<i32>, S
 #[test]
 fn d6_no_temporary_survives_a_failed_write_or_a_killed_run() {
     let dir = tempfile::tempdir().unwrap();
-    let file = setup(dir.path(), 2e7);
+    // 48 designs: the assembled designs.parquet (its row groups up to 8,192 rows) must
+    // outgrow the largest chunk file for the second limit to fail in the assembly.
+    write_base(dir.path(), 2e7);
+    let file = write_sweep(
+        dir.path(),
+        "integrity.toml",
+        &SWEEP.replace("count = 12", "count = 48"),
+    );
     let clean = dir.path().join("clean");
     cpu_sweep_ok(&file, &clean, &["--chunk", "3"]);
     let biggest_chunk_file = folder(&clean)

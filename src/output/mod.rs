@@ -119,6 +119,10 @@ impl Builder {
     }
 }
 
+/// Most rows in one row group (an in-progress row group is held encoded in memory: ~14 MB at
+/// 8,192 rows of a 216-column table).
+pub const MAX_ROW_GROUP_ROWS: usize = 8192;
+
 /// A Parquet file being written: schema fixed by its [`Table`] at creation, zstd, one row
 /// group per flushed chunk, atomically renamed into place by [`TableWriter::finish`].
 pub struct TableWriter<'t, T: Rows> {
@@ -182,6 +186,7 @@ impl<'t, T: Rows> TableWriter<'t, T> {
                 ZstdLevel::try_new(3).expect("valid zstd level"),
             ))
             .set_key_value_metadata(Some(file_metadata(table, metadata)))
+            .set_max_row_group_row_count(Some(MAX_ROW_GROUP_ROWS))
             .build();
         let writer =
             ArrowWriter::try_new(file, table.schema(), Some(props)).map_err(|e| OutputError::Parquet {
@@ -246,6 +251,28 @@ impl<'t, T: Rows> TableWriter<'t, T> {
         self.write(&batch)
     }
 
+    /// Append a record batch of this table's schema to the row group in progress (closed at
+    /// [`MAX_ROW_GROUP_ROWS`] rows or by [`TableWriter::finish`]), not as its own row group:
+    /// for concatenating many small batches (the writer keeps every row group's metadata,
+    /// ~90 kB for 216 columns, until the footer; one row group per 8-design chunk grew the
+    /// peak RSS with the chunk count).
+    pub fn append_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        self.flush()?;
+        let batch = RecordBatch::try_new(self.schema(), batch.columns().to_vec()).map_err(|e| {
+            OutputError::Arrow {
+                path: self.tmp.clone(),
+                source: e,
+            }
+        })?;
+        let w = self.writer.as_mut().expect("writer open until finish");
+        w.write(&batch).map_err(|e| OutputError::Parquet {
+            path: self.tmp.clone(),
+            source: e,
+        })?;
+        self.rows += batch.num_rows() as u64;
+        Ok(())
+    }
+
     /// One record batch as one row group.
     fn write(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
         let w = self.writer.as_mut().expect("writer open until finish");
@@ -262,6 +289,8 @@ impl<'t, T: Rows> TableWriter<'t, T> {
     }
 
     /// Flush, close, fsync and rename into place. Returns the rows written.
+    ///
+    /// (Row groups hold at most [`MAX_ROW_GROUP_ROWS`] rows.)
     pub fn finish(mut self) -> Result<u64, OutputError> {
         self.flush()?;
         let w = self.writer.take().expect("writer open until finish");

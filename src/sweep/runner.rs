@@ -789,7 +789,7 @@ pub(crate) fn assemble_designs(
     let mut w = TableWriter::create(&path, design_columns(), meta)?;
     for c in 0..layout.chunks {
         for b in read_batches(&designs_chunk_path(out, c))? {
-            w.write_batch(&b)?;
+            w.append_batch(&b)?;
         }
     }
     let rows = w.finish()?;
