@@ -241,13 +241,7 @@ impl<'t, T: Rows> TableWriter<'t, T> {
     /// Write a ready record batch as one row group (after any pending rows). Its schema
     /// must be this table's (same columns, same order, same types).
     pub fn write_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
-        self.flush()?;
-        let batch = RecordBatch::try_new(self.schema(), batch.columns().to_vec()).map_err(|e| {
-            OutputError::Arrow {
-                path: self.tmp.clone(),
-                source: e,
-            }
-        })?;
+        let batch = self.rebind(batch)?;
         self.write(&batch)
     }
 
@@ -257,15 +251,24 @@ impl<'t, T: Rows> TableWriter<'t, T> {
     /// ~90 kB for 216 columns, until the footer; one row group per 8-design chunk grew the
     /// peak RSS with the chunk count).
     pub fn append_batch(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        let batch = self.rebind(batch)?;
+        self.append(&batch)
+    }
+
+    /// Flush the pending rows, then `batch`'s columns under this table's schema (with its
+    /// field metadata).
+    fn rebind(&mut self, batch: &RecordBatch) -> Result<RecordBatch, OutputError> {
         self.flush()?;
-        let batch = RecordBatch::try_new(self.schema(), batch.columns().to_vec()).map_err(|e| {
-            OutputError::Arrow {
-                path: self.tmp.clone(),
-                source: e,
-            }
-        })?;
+        RecordBatch::try_new(self.schema(), batch.columns().to_vec()).map_err(|e| OutputError::Arrow {
+            path: self.tmp.clone(),
+            source: e,
+        })
+    }
+
+    /// Add a record batch to the row group in progress.
+    fn append(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
         let w = self.writer.as_mut().expect("writer open until finish");
-        w.write(&batch).map_err(|e| OutputError::Parquet {
+        w.write(batch).map_err(|e| OutputError::Parquet {
             path: self.tmp.clone(),
             source: e,
         })?;
@@ -275,17 +278,12 @@ impl<'t, T: Rows> TableWriter<'t, T> {
 
     /// One record batch as one row group.
     fn write(&mut self, batch: &RecordBatch) -> Result<(), OutputError> {
+        self.append(batch)?;
         let w = self.writer.as_mut().expect("writer open until finish");
-        w.write(batch).map_err(|e| OutputError::Parquet {
-            path: self.tmp.clone(),
-            source: e,
-        })?;
         w.flush().map_err(|e| OutputError::Parquet {
             path: self.tmp.clone(),
             source: e,
-        })?;
-        self.rows += batch.num_rows() as u64;
-        Ok(())
+        })
     }
 
     /// Flush, close, fsync and rename into place. Returns the rows written.
