@@ -218,6 +218,7 @@ fn pod_mirrors_match_naga_layouts() {
                 "CavityState",
                 "EdgeMap",
                 "Transition",
+                "Fan",
             ];
             if internal.contains(&name) {
                 continue;

@@ -88,3 +88,58 @@ fn symmetric_spin_gives_no_net_force() {
     assert!(t.fx.abs() < 1e-9 * cap && t.fy.abs() < 1e-9 * cap);
     assert!(t.mz > 0.0, "spin moment follows ω_spin > 0");
 }
+
+/// The weak band (issue 9): with the spin pole just inside or just outside the edge, the
+/// rays that graze the film's limiting-shear core made the default fan miss the capacity by
+/// up to 2e-3. The band rule (`RayFan`) takes those states; over |P| ∈ [0.8, 1.05], on two
+/// contact states, it holds the 1e-5 the rest of the disk meets, against a reference that is
+/// itself checked against the rule without the band rule at high node counts (an
+/// independent family there, converged geometrically).
+#[test]
+fn weak_band_within_1e5_of_an_independent_reference() {
+    let l = Lubricant::table3();
+    let rule = Rule::default();
+    let base = ContactState::example();
+    let fast = ContactState {
+        p0: 1.2e9,
+        omega_spin: 200.0,
+        ..base
+    };
+    let radii = [
+        0.8, 0.85, 0.9, 0.95, 0.98, 0.99, 0.995, 0.999, 0.9999, 1.0, 1.0001, 1.001, 1.01, 1.02, 1.05,
+    ];
+    let (mut worst, mut worst_ref, mut band, mut n) = (0.0f64, 0.0f64, 0, 0);
+    for b in [base, fast] {
+        for &pr in &radii {
+            for &ang in &[0.3f64, 1.62, 2.5, -2.0] {
+                let s = with_pole_at(&b, pr, ang);
+                let (kind, up, vp) = classify(&s);
+                let fan =
+                    tcvt::physics::traction::RayFan::new(&l, &s, &rule, up, vp, kind == RuleKind::Inside);
+                band += fan.band as usize;
+                n += 1;
+                let rf = traction_reference(&l, &s);
+                let e = rel_err(&traction(&l, &s, &rule), &rf, &s);
+                assert!(e <= 1e-5, "|P| = {pr}, angle {ang}: relative error {e:.3e}");
+                worst = worst.max(e);
+                if [0.8, 0.9, 0.99, 0.999, 1.0, 1.01, 1.05].contains(&pr) {
+                    // The old family at 1024 × 256 per state is converged to far below 1e-5.
+                    let indep = traction(&l, &s, &Rule::without_band(1024, 256));
+                    let er = rel_err(&rf, &indep, &s);
+                    assert!(er <= 1e-8, "|P| = {pr}, angle {ang}: references {er:.3e} apart");
+                    worst_ref = worst_ref.max(er);
+                }
+            }
+        }
+    }
+    assert!(band * 2 > n, "the band rule took {band} of {n} states");
+    // The default fan alone misses the bar in the band (what the band rule is for).
+    let s = with_pole_at(&base, 0.99, 1.62);
+    let old = rel_err(
+        &traction(&l, &s, &Rule::without_band(64, 24)),
+        &traction_reference(&l, &s),
+        &s,
+    );
+    assert!(old > 1e-4, "default fan at |P| = 0.99: {old:.3e}");
+    eprintln!("weak band: worst {worst:.2e}, references within {worst_ref:.2e}, band rule on {band}/{n}");
+}

@@ -5,8 +5,8 @@
 @group(0) @binding(1) var<storage, read> designs: array<DesignGpu>;
 @group(0) @binding(3) var<storage, read> rule_nodes: array<f32>;
 
-// Largest quadrature rule a kernel takes (2·n_radial + 2·n_angle + 2·n_half floats); the
-// host checks it (gpu::MAX_RULE_NODES).
+// Largest quadrature rule a kernel takes (2·n_radial + 2·n_angle + 2·n_half + 2·n_quarter +
+// 2·n_band floats); the host checks it (gpu::MAX_RULE_NODES).
 const MAX_RULE_NODES: u32 = 1024u;
 
 // The quadrature nodes, copied once per workgroup from `rule_nodes` into shared memory

@@ -4,7 +4,9 @@
 // from `params`; both are declared in shared/bindings.wgsl (read through the workgroup
 // copy `wg_nodes`).
 // rule_nodes layout: radial_x[n_radial], radial_w[n_radial], angle_x[n_angle], angle_w[n_angle],
-// half_x[n_half], half_w[n_half] (n_half = n_angle / 2, the inside rule's half-fans).
+// half_x[n_half], half_w[n_half] (n_half = n_angle / 2, the inside rule's half-fans),
+// quarter_x[n_quarter], quarter_w[n_quarter] (n_angle / 4, the band rule's angular panels),
+// band_x[n_band], band_w[n_band] (BAND_RADIAL · n_radial, the band rule's radial nodes).
 
 const FAR_POLE: f32 = 3.0;
 const RULE_REST: u32 = 0u;
@@ -39,6 +41,31 @@ fn node_half_x(i: u32) -> f32 {
 }
 fn node_half_w(i: u32) -> f32 {
     return wg_nodes[2u * params.n_radial + 2u * params.n_angle + params.n_half + i];
+}
+fn quarter_base() -> u32 {
+    return 2u * params.n_radial + 2u * params.n_angle + 2u * params.n_half;
+}
+fn node_quarter_x(i: u32) -> f32 {
+    return wg_nodes[quarter_base() + i];
+}
+fn node_quarter_w(i: u32) -> f32 {
+    return wg_nodes[quarter_base() + params.n_quarter + i];
+}
+// The radial nodes a ray takes: the rule's, or the band rule's (Rule::radial).
+fn ray_radial_x(band: bool, i: u32) -> f32 {
+    if (band) {
+        return wg_nodes[quarter_base() + 2u * params.n_quarter + i];
+    }
+    return wg_nodes[i];
+}
+fn ray_radial_w(band: bool, i: u32) -> f32 {
+    if (band) {
+        return wg_nodes[quarter_base() + 2u * params.n_quarter + params.n_band + i];
+    }
+    return wg_nodes[params.n_radial + i];
+}
+fn ray_radial_n(band: bool) -> u32 {
+    return select(params.n_radial, params.n_band, band);
 }
 
 // Rule kind and the pole (u_p, v_p) in unit-disk coordinates.
@@ -160,23 +187,185 @@ fn pole_zone_radius(d: DesignGpu, s: TractionState, p_pole: f32, speed_per_rho: 
 const POLE_ZONE_MIN: f32 = 1e-4;
 const ANGLE_WIDTH: f32 = 3.0;
 
+
+// physics::traction::BAND_WIDTH [rad].
+const BAND_WIDTH: f32 = 0.4;
+const NO_EDGE: f32 = 1e30;
+
+// physics::traction::core_radius: (r_c, radial width) of the limiting-shear core at speed v.
+fn core_radius(d: DesignGpu, s: TractionState, v: f32) -> vec2<f32> {
+    if (v <= 0.0) {
+        return vec2<f32>(0.0, NO_EDGE);
+    }
+    let tr = newtonian_transition(d, v, s.film);
+    if (tr.exists == 0u) {
+        return vec2<f32>(1.0, NO_EDGE);
+    }
+    if (tr.p_star >= s.p0) {
+        return vec2<f32>(0.0, NO_EDGE);
+    }
+    let q = tr.p_star / s.p0;
+    let rc = sqrt((1.0 - q) * (1.0 + q));
+    return vec2<f32>(rc, 1.0 / tr.dq_dp * q / (s.p0 * max(rc, 1e-12)));
+}
+
+fn ray_sp_at(s: TractionState, phi_far: f32, side: f32, beta: f32) -> f32 {
+    let phi = phi_far + side * beta;
+    let sphi = sin(phi);
+    let cphi = cos(phi);
+    return sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
+}
+
+fn tangent_speed(s: TractionState, pm: f32, sp: f32, r: f32) -> f32 {
+    return abs(s.omega_spin) * sp * sqrt(max(pm * pm - r * r, 0.0));
+}
+
+// The root of g(r) = r − r_c(V(r)) with the direction factor sp frozen (Illinois, to 1e-6 in
+// f32): physics::traction::core_tangent's `root`.
+fn core_root(d: DesignGpu, s: TractionState, pm: f32, sp: f32) -> f32 {
+    var lo = 0.0;
+    var hi = pm;
+    var glo = -core_radius(d, s, tangent_speed(s, pm, sp, 0.0)).x;
+    var ghi = pm;
+    if (glo >= 0.0) {
+        return 0.0;
+    }
+    var last = 0;
+    for (var it = 0; it < 100; it++) {
+        let r = (lo * ghi - hi * glo) / (ghi - glo);
+        let g = r - core_radius(d, s, tangent_speed(s, pm, sp, r)).x;
+        if (g < 0.0) {
+            lo = r;
+            glo = g;
+            if (last < 0) {
+                ghi *= 0.5;
+            }
+            last = -1;
+        } else {
+            hi = r;
+            ghi = g;
+            if (last > 0) {
+                glo *= 0.5;
+            }
+            last = 1;
+        }
+        if (hi - lo <= 1e-6 * pm || g == 0.0) {
+            break;
+        }
+    }
+    return 0.5 * (lo + hi);
+}
+
+// physics::traction::core_tangent: (β_c, w_β) on one side, in two passes (sp perpendicular
+// to the centre line, then at the first pass's tangent).
+fn core_tangent(d: DesignGpu, s: TractionState, up: f32, vp: f32, side: f32) -> vec2<f32> {
+    let pm = sqrt(up * up + vp * vp);
+    let phi_far = atan2(-vp, -up);
+    if (pm == 0.0) {
+        return vec2<f32>(0.5 * PI, NO_EDGE);
+    }
+    let r1 = core_root(d, s, pm, ray_sp_at(s, phi_far, side, 0.5 * PI));
+    let sp = ray_sp_at(s, phi_far, side, asin(min(r1 / pm, 1.0)));
+    let r = core_root(d, s, pm, sp);
+    if (r >= pm) {
+        return vec2<f32>(0.5 * PI, NO_EDGE);
+    }
+    return vec2<f32>(asin(r / pm), core_radius(d, s, tangent_speed(s, pm, sp, r)).y / sqrt(pm * pm - r * r));
+}
+
+// physics::traction::RayFan, ray by ray: the default fan or the band rule.
+struct Fan {
+    band: bool,
+    inside: bool,
+    n_rays: u32,
+    // Default inside fan's angular map; the band rule's maps per side.
+    amap: EdgeMap,
+    end: f32,
+    bc: vec2<f32>,
+    bmap0: EdgeMap,
+    bmap1: EdgeMap,
+}
+
+fn make_fan(d: DesignGpu, s: TractionState, up: f32, vp: f32, inside: bool) -> Fan {
+    var f: Fan;
+    let pm = sqrt(up * up + vp * vp);
+    f.inside = inside;
+    f.end = PI;
+    if (!inside) {
+        f.end = asin(min(1.0 / pm, 1.0));
+    }
+    let t0 = core_tangent(d, s, up, vp, -1.0);
+    let t1 = core_tangent(d, s, up, vp, 1.0);
+    f.band = (t0.y < BAND_WIDTH && t0.x < f.end) || (t1.y < BAND_WIDTH && t1.x < f.end);
+    f.bc = vec2<f32>(min(t0.x, f.end), min(t1.x, f.end));
+    f.bmap0 = edge_sinh(0.0, clamp(t0.y / max(f.end - f.bc.x, 1e-30), 1e-9, 1.0));
+    f.bmap1 = edge_sinh(0.0, clamp(t1.y / max(f.end - f.bc.y, 1e-30), 1e-9, 1.0));
+    f.amap = edge_sinh(0.0, min(ANGLE_WIDTH * sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
+    if (f.band) {
+        f.n_rays = 4u * params.n_quarter;
+    } else if (inside) {
+        f.n_rays = 2u * params.n_half;
+    } else {
+        f.n_rays = params.n_angle;
+    }
+    return f;
+}
+
+// Ray k's offset from the direction to the centre and its angular weight.
+fn fan_ray(f: Fan, k: u32) -> vec2<f32> {
+    if (f.band) {
+        let nq = params.n_quarter;
+        let side_i = k / (2u * nq);
+        let side = select(1.0, -1.0, side_i == 0u);
+        let rem = k % (2u * nq);
+        let j = rem % nq;
+        let t = node_quarter_x(j);
+        let w = node_quarter_w(j);
+        var bc = f.bc.y;
+        var bmap = f.bmap1;
+        if (side_i == 0u) {
+            bc = f.bc.x;
+            bmap = f.bmap0;
+        }
+        if (rem < nq) {
+            return vec2<f32>(side * bc * sin(0.5 * PI * t), w * bc * 0.5 * PI * cos(0.5 * PI * t));
+        }
+        let span = f.end - bc;
+        let vm = edge_map(bmap, t);
+        var b = vm.x;
+        var db = vm.y;
+        if (!f.inside) {
+            b = sin(0.5 * PI * vm.x);
+            db = 0.5 * PI * cos(0.5 * PI * vm.x) * vm.y;
+        }
+        return vec2<f32>(side * (bc + span * b), w * span * db);
+    }
+    if (f.inside) {
+        let nh = params.n_half;
+        let side = select(1.0, -1.0, k < nh);
+        let ua = edge_map(f.amap, node_half_x(k % nh));
+        return vec2<f32>(side * PI * (ua.x - 1.0), PI * node_half_w(k % nh) * ua.y);
+    }
+    let chi = PI * (node_angle_x(k) - 0.5);
+    return vec2<f32>(f.end * sin(chi), PI * node_angle_w(k) * f.end * cos(chi));
+}
+
 fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {
     var acc = vec3<f32>(0.0);
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = abs(s.omega_spin);
     let p_pole = s.p0 * sqrt(max(one_m_p2, 0.0));
-    let phi_n = atan2(vp, up);
-    let pm = sqrt(p2);
-    let amap = edge_sinh(0.0, min(ANGLE_WIDTH * sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
+    let fan = make_fan(d, s, up, vp, true);
+    let nr = ray_radial_n(fan.band);
+    let phi_c = atan2(-vp, -up);
     // The pole-zone panel is switched on per state (physics::traction, `zone_on`).
     let zone_on = pole_zone_radius(d, s, p_pole, speed_scale * min(s.a, s.b)) > POLE_ZONE_MIN;
-    for (var side_i = 0u; side_i < 2u; side_i++) {
-        let side = select(1.0, -1.0, side_i == 0u);
-        for (var ja = 0u; ja < params.n_half; ja++) {
-            let ua = edge_map(amap, node_half_x(ja));
-            let phi = phi_n + side * PI * ua.x;
-            let wphi = PI * node_half_w(ja) * ua.y;
+    {
+        for (var k = 0u; k < fan.n_rays; k++) {
+            let ray = fan_ray(fan, k);
+            let phi = phi_c + ray.x;
+            let wphi = ray.y;
             let sphi = sin(phi);
             let cphi = cos(phi);
             let pd = up * cphi + vp * sphi;
@@ -196,24 +385,24 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
                 // A smooth min(8 ρ_zone, ρ_max / 2).
                 let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
                 u_len = sqrt(1.0 - rho_a / rho_max);
-                for (var i = 0u; i < params.n_radial; i++) {
-                    let rho = rho_a * node_radial_x(i);
+                for (var i = 0u; i < nr; i++) {
+                    let rho = rho_a * ray_radial_x(fan.band, i);
                     let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
                     let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-                    let f = node_radial_w(i) * rho_a * rho * tau;
+                    let f = ray_radial_w(fan.band, i) * rho_a * rho * tau;
                     s0 += f;
                     s1 += f * rho;
                 }
             }
             // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
             let edge = edge_on(d, s, sqrt(2.0 * sq * rho_max), speed_per_rho * rho_max, u_len);
-            for (var i = 0u; i < params.n_radial; i++) {
-                let un = edge_map(edge, node_radial_x(i));
+            for (var i = 0u; i < nr; i++) {
+                let un = edge_map(edge, ray_radial_x(fan.band, i));
                 let u = un.x * u_len;
                 let du = un.y * u_len;
                 let rho = rho_max * (1.0 - u * u);
                 let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
-                let wd = node_radial_w(i) * du * 2.0 * rho_max * u;
+                let wd = ray_radial_w(fan.band, i) * du * 2.0 * rho_max * u;
                 let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
                 let f = wd * rho * tau;
                 s0 += f;
@@ -229,12 +418,13 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
     var acc = vec3<f32>(0.0);
     let pm = sqrt(up * up + vp * vp);
     let phi0 = atan2(-vp, -up);
-    let delta = asin(min(1.0 / pm, 1.0));
     let speed_scale = abs(s.omega_spin);
-    for (var c = 0u; c < params.n_angle; c++) {
-        let chi = PI * (node_angle_x(c) - 0.5);
-        let off = delta * sin(chi);
-        let wphi = PI * node_angle_w(c) * delta * cos(chi);
+    let fan = make_fan(d, s, up, vp, false);
+    let nr = ray_radial_n(fan.band);
+    for (var c = 0u; c < fan.n_rays; c++) {
+        let ray = fan_ray(fan, c);
+        let off = ray.x;
+        let wphi = ray.y;
         let phi = phi0 + off;
         let sphi = sin(phi);
         let cphi = cos(phi);
@@ -250,13 +440,13 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
             let end_sign = select(1.0, -1.0, end_i == 0u);
             let rho_edge = mid + end_sign * half_len;
             let edge = edge_on(d, s, 0.5 * PI * half_len, speed_per_rho * rho_edge, 1.0);
-            for (var i = 0u; i < params.n_radial; i++) {
-                let um = edge_map(edge, node_radial_x(i));
+            for (var i = 0u; i < nr; i++) {
+                let um = edge_map(edge, ray_radial_x(fan.band, i));
                 let th = 0.5 * PI * um.x;
                 let st = sin(th);
                 let ct = cos(th);
                 let rho = mid + end_sign * half_len * ct;
-                let wd = 0.5 * PI * node_radial_w(i) * um.y * half_len * st;
+                let wd = 0.5 * PI * ray_radial_w(fan.band, i) * um.y * half_len * st;
                 let tau = shear_stress(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
                 let f = wd * rho * tau;
                 s0 += f;

@@ -70,5 +70,9 @@ struct Params {
     ftol_rel: f32,
     xtol_rel: f32,
     n_half: u32,
+    n_quarter: u32,
+    n_band: u32,
     _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }

@@ -138,7 +138,13 @@ gpu_struct!(
         xtol_rel: f32,
         /// Nodes of each half-fan of the inside rule (n_angle / 2, at least 1).
         n_half: u32,
+        /// Nodes of each angular panel of the band rule (n_angle / 4, at least 1).
+        n_quarter: u32,
+        /// Radial nodes of the band rule (BAND_RADIAL · n_radial).
+        n_band: u32,
         _pad0: u32,
+        _pad1: u32,
+        _pad2: u32,
     }
 );
 

@@ -34,7 +34,8 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// Largest chunk a dispatch takes, whatever the adapter allows (bounds memory and the
 /// length of one dispatch on slow adapters).
 pub const MAX_CHUNK: usize = 1 << 16;
-/// Largest quadrature rule the kernels take: 2·n_radial + 2·n_angle + 2·(n_angle/2) floats
+/// Largest quadrature rule the kernels take: 2·n_radial + 2·n_angle + 2·(n_angle/2) +
+/// 2·(n_angle/4) + 2·BAND_RADIAL·n_radial floats
 /// (shaders/shared/bindings.wgsl, `MAX_RULE_NODES`).
 pub const MAX_RULE_NODES: usize = 1024;
 /// f32 tolerances of the root finder: |balance| ≤ FTOL_REL·scale, or a bracket of
@@ -190,6 +191,10 @@ pub fn rule_nodes(rule: &Rule) -> Vec<f32> {
         .chain(&rule.angle_w)
         .chain(&rule.half_angle_x)
         .chain(&rule.half_angle_w)
+        .chain(&rule.quarter_angle_x)
+        .chain(&rule.quarter_angle_w)
+        .chain(&rule.band_radial_x)
+        .chain(&rule.band_radial_w)
         .map(|&v| v as f32)
         .collect()
 }
@@ -204,7 +209,11 @@ pub fn params(cfg: &SolverConfig) -> Params {
         ftol_rel: FTOL_REL,
         xtol_rel: XTOL_REL,
         n_half: cfg.rule.half_angle_x.len() as u32,
+        n_quarter: cfg.rule.quarter_angle_x.len() as u32,
+        n_band: cfg.rule.band_radial_x.len() as u32,
         _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
     }
 }
 

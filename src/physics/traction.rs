@@ -140,6 +140,17 @@ pub struct Rule {
     /// Gauss-Legendre on [0, 1] with `n_angle / 2` nodes (each half of the inside rule).
     pub half_angle_x: Vec<f64>,
     pub half_angle_w: Vec<f64>,
+    /// Gauss-Legendre on [0, 1] with `n_angle / 4` nodes (each angular panel of the band
+    /// rule, [`RayFan`]).
+    pub quarter_angle_x: Vec<f64>,
+    pub quarter_angle_w: Vec<f64>,
+    /// Gauss-Legendre on [0, 1] with [`BAND_RADIAL`] × `n_radial` nodes (the band rule's
+    /// radial panels).
+    pub band_radial_x: Vec<f64>,
+    pub band_radial_w: Vec<f64>,
+    /// [`BAND_WIDTH`]; 0 keeps the default fan everywhere ([`Rule::without_band`], CPU only:
+    /// the kernels take [`BAND_WIDTH`]).
+    pub band_width: f64,
 }
 
 impl Rule {
@@ -147,6 +158,8 @@ impl Rule {
         let (radial_x, radial_w) = gauss_legendre_01(n_radial);
         let (angle_x, angle_w) = gauss_legendre_01(n_angle);
         let (half_angle_x, half_angle_w) = gauss_legendre_01((n_angle / 2).max(1));
+        let (quarter_angle_x, quarter_angle_w) = gauss_legendre_01((n_angle / 4).max(1));
+        let (band_radial_x, band_radial_w) = gauss_legendre_01(BAND_RADIAL * n_radial);
         Rule {
             n_angle,
             n_radial,
@@ -156,6 +169,29 @@ impl Rule {
             angle_w,
             half_angle_x,
             half_angle_w,
+            quarter_angle_x,
+            quarter_angle_w,
+            band_radial_x,
+            band_radial_w,
+            band_width: BAND_WIDTH,
+        }
+    }
+
+    /// The rule without its band rule: the default fan at every pole, as before issue 9.
+    /// An independent reference for the band rule's tests (converged at high node counts).
+    pub fn without_band(n_angle: usize, n_radial: usize) -> Rule {
+        Rule {
+            band_width: 0.0,
+            ..Rule::new(n_angle, n_radial)
+        }
+    }
+
+    /// The radial nodes and weights a fan's rays use.
+    pub fn radial(&self, band: bool) -> (&[f64], &[f64]) {
+        if band {
+            (&self.band_radial_x, &self.band_radial_w)
+        } else {
+            (&self.radial_x, &self.radial_w)
         }
     }
 
@@ -375,68 +411,240 @@ pub const POLE_ZONE_MIN: f64 = 1e-4;
 /// Angular grading width of the inside rule, in units of sqrt(2(1 − |P|)).
 pub const ANGLE_WIDTH: f64 = 3.0;
 
+/// The band rule's radial nodes, as a multiple of the rule's `n_radial`.
+pub const BAND_RADIAL: usize = 2;
+
+/// Angular width [rad] of the core edge (see [`core_tangent`]) under which a pole state takes
+/// the band rule. Measured (`examples/weak_band.rs`): above it the default fan is within
+/// 1.5e-6 of the capacity, below it the band rule is the more accurate of the two.
+pub const BAND_WIDTH: f64 = 0.4;
+
+/// Where rays from a pole outside the film's limiting-shear core graze that core.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoreTangent {
+    /// Angle β_c [rad] between the direction from the pole to the centre and the ray that
+    /// touches the core (π/2 when the pole sits inside the core).
+    pub beta: f64,
+    /// Angular width w_β [rad] over which the ray sums turn from limiting to Newtonian
+    /// around β_c (infinite when there is no core edge).
+    pub width: f64,
+}
+
+/// Radius r_c(V) of the limiting-shear core seen at sliding speed `v`: the Hertz ring where
+/// x = η|V|/(τ_L H) = 1 ([`newtonian_transition`]), and the radial width of the transition.
+/// 0 when the film is Newtonian at the peak pressure, 1 when it limits even at p = 0.
+fn core_radius(lub: &Lubricant, s: &ContactState, v: f64) -> (f64, f64) {
+    if v <= 0.0 {
+        return (0.0, f64::INFINITY);
+    }
+    match newtonian_transition(lub, v, s.film) {
+        None => (1.0, f64::INFINITY),
+        Some((p_star, _)) if p_star >= s.p0 => (0.0, f64::INFINITY),
+        Some((p_star, dq_dp)) => {
+            let q = p_star / s.p0;
+            let rc = ((1.0 - q) * (1.0 + q)).sqrt();
+            // Δr = Δp |dr/dp|, p = p0 sqrt(1 − r²), Δp = WIDTH_FACTOR / (dq/dp).
+            (rc, WIDTH_FACTOR / dq_dp * q / (s.p0 * rc.max(1e-12)))
+        }
+    }
+}
+
+/// The core tangent on one side (`side` = ±1) of the direction from the pole (unit-disk
+/// coordinates (up, vp)) to the centre. The core's radius depends on the sliding speed, and
+/// that on the distance from the pole: at the tangent point, at distance
+/// L = sqrt(|P|² − r²), V = |ω| sp L, so r solves g(r) = r − r_c(V(r)) = 0. With the
+/// direction factor sp frozen, g increases strictly on [0, |P|] and its root is unique
+/// (Illinois, to 1e-13), so the tangent moves smoothly with the state (a node placement must:
+/// letting sp follow the root's own direction makes g non-monotone, and the root found then
+/// jumps between paths). Two passes: sp at the direction perpendicular to the centre line,
+/// then at the first pass's tangent.
+pub fn core_tangent(lub: &Lubricant, s: &ContactState, up: f64, vp: f64, side: f64) -> CoreTangent {
+    let pm = (up * up + vp * vp).sqrt();
+    let phi_far = (-vp).atan2(-up);
+    let w = s.omega_spin.abs();
+    let sp_at = |beta: f64| {
+        let (sphi, cphi) = (phi_far + side * beta).sin_cos();
+        (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt()
+    };
+    let speed = |sp: f64, r: f64| w * sp * (pm * pm - r * r).max(0.0).sqrt();
+    let root = |sp: f64| {
+        let g = |r: f64| r - core_radius(lub, s, speed(sp, r)).0;
+        let (mut lo, mut hi, mut glo, mut ghi) = (0.0, pm, g(0.0), pm);
+        if glo >= 0.0 {
+            return 0.0;
+        }
+        let mut last = 0;
+        for _ in 0..100 {
+            let r = (lo * ghi - hi * glo) / (ghi - glo);
+            let gr = g(r);
+            if gr < 0.0 {
+                (lo, glo) = (r, gr);
+                if last < 0 {
+                    ghi *= 0.5;
+                }
+                last = -1;
+            } else {
+                (hi, ghi) = (r, gr);
+                if last > 0 {
+                    glo *= 0.5;
+                }
+                last = 1;
+            }
+            if hi - lo <= 1e-13 || gr == 0.0 {
+                break;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    if pm == 0.0 {
+        return CoreTangent {
+            beta: 0.5 * PI,
+            width: f64::INFINITY,
+        };
+    }
+    let r1 = root(sp_at(0.5 * PI));
+    let sp = sp_at((r1 / pm).min(1.0).asin());
+    let r = root(sp);
+    if r >= pm {
+        return CoreTangent {
+            beta: 0.5 * PI,
+            width: f64::INFINITY,
+        };
+    }
+    CoreTangent {
+        beta: (r / pm).asin(),
+        width: core_radius(lub, s, speed(sp, r)).1 / (pm * pm - r * r).sqrt(),
+    }
+}
+
+/// The angular nodes of a pole-centred rule: ray directions as offsets from the direction
+/// φ_c from the pole to the ellipse centre, with their weights, and which radial nodes the
+/// rays take.
+///
+/// - **Default fan.** Inside: two halves φ_c ± π(1 − u) around the nearest edge point
+///   (`n_angle / 2` nodes each, sinh-graded towards it, width [`ANGLE_WIDTH`]·sqrt(2(1 − |P|))).
+///   Outside: φ_c + δ sin χ over the cone of rays that meet the disk (δ = asin(1/|P|),
+///   `n_angle` nodes).
+/// - **Band rule** (the weak band, issue 9). When the pole lies outside the film's
+///   limiting-shear core (near the edge the pressure is low and the film Newtonian), the rays
+///   that graze the core mark a near-jump of the ray sums in angle: a square-root chord
+///   (∝ sqrt(β_c − β)) softened over w_β. The default fan puts few nodes there and misses
+///   the capacity by up to 2e-3 with the pole just inside the edge. Where w_β <
+///   [`BAND_WIDTH`] on either side, each side takes two panels of `n_angle / 4` nodes:
+///   [0, β_c] as β = β_c sin(πt/2) (which removes the square root), and [β_c, β_end]
+///   sinh-graded towards β_c at width w_β (β_end = π inside; δ outside, with the same sine
+///   map at δ for the disk's own tangent). The rays that cross the core only in a short
+///   chord need [`BAND_RADIAL`]× the radial nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RayFan {
+    /// Ray offsets from φ_c [rad] and their angular weights.
+    pub rays: Vec<(f64, f64)>,
+    /// The band rule (and its radial nodes) applies.
+    pub band: bool,
+}
+
+impl RayFan {
+    pub fn new(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64, inside: bool) -> RayFan {
+        let pm = (up * up + vp * vp).sqrt();
+        let end = if inside { PI } else { (1.0 / pm).min(1.0).asin() };
+        let tangents = [-1.0, 1.0].map(|side| core_tangent(lub, s, up, vp, side));
+        let band = tangents.iter().any(|c| c.width < rule.band_width && c.beta < end);
+        let mut rays = Vec::with_capacity(rule.n_angle);
+        if band {
+            for (side, c) in [-1.0, 1.0].into_iter().zip(tangents) {
+                let bc = c.beta.min(end);
+                let span = end - bc;
+                for (&t, &w) in rule.quarter_angle_x.iter().zip(&rule.quarter_angle_w) {
+                    let (sn, cs) = (0.5 * PI * t).sin_cos();
+                    rays.push((side * bc * sn, w * bc * 0.5 * PI * cs));
+                }
+                let map = EdgeMap::sinh(0.0, (c.width / span.max(1e-300)).clamp(1e-9, 1.0));
+                for (&t, &w) in rule.quarter_angle_x.iter().zip(&rule.quarter_angle_w) {
+                    let (v, dv) = map.map(t);
+                    let (b, db) = if inside {
+                        (v, dv)
+                    } else {
+                        let (sn, cs) = (0.5 * PI * v).sin_cos();
+                        (sn, 0.5 * PI * cs * dv)
+                    };
+                    rays.push((side * (bc + span * b), w * span * db));
+                }
+            }
+        } else if inside {
+            let amap = EdgeMap::sinh(0.0, (ANGLE_WIDTH * (2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+            for side in [-1.0f64, 1.0] {
+                for (&ta, &wa) in rule.half_angle_x.iter().zip(&rule.half_angle_w) {
+                    let (ua, dua) = amap.map(ta);
+                    rays.push((side * PI * (ua - 1.0), PI * wa * dua));
+                }
+            }
+        } else {
+            for (&tc, &wc) in rule.angle_x.iter().zip(&rule.angle_w) {
+                let (schi, cchi) = (PI * (tc - 0.5)).sin_cos();
+                rays.push((end * schi, PI * wc * end * cchi));
+            }
+        }
+        RayFan { rays, band }
+    }
+}
+
 fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
     let mut acc = Traction::default();
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = s.omega_spin.abs();
     let p_pole = s.p0 * one_m_p2.max(0.0).sqrt();
-    // Rays in two halves φ = φ_n ± π·u around the direction φ_n of the nearest edge point,
-    // graded towards φ_n where ρ_max(φ) ≈ (1 − |P|) + δ²/2 varies on the scale sqrt(2(1 − |P|)).
-    let phi_n = vp.atan2(up);
-    let pm = p2.sqrt();
-    let amap = EdgeMap::sinh(0.0, (ANGLE_WIDTH * (2.0 * (1.0 - pm)).sqrt() / PI).min(1.0));
+    // The rays' directions (the default fan, or the band rule near the edge): [`RayFan`].
+    let fan = RayFan::new(lub, s, rule, up, vp, true);
+    let (rx, rw) = rule.radial(fan.band);
+    let phi_c = (-vp).atan2(-up);
     // The pole-zone panel is switched on per state (not per ray, which would put a kink in
     // the angular integrand): on when the largest zone, at the slowest direction, matters.
     let zone_on = pole_zone_radius(lub, s, p_pole, speed_scale * s.a.min(s.b)) > POLE_ZONE_MIN;
-    for side in [-1.0f64, 1.0] {
-        for (&ta, &wa) in rule.half_angle_x.iter().zip(&rule.half_angle_w) {
-            let (ua, dua) = amap.map(ta);
-            let phi = phi_n + side * PI * ua;
-            let wphi = PI * wa * dua;
-            let (sphi, cphi) = phi.sin_cos();
-            let pd = up * cphi + vp * sphi;
-            let sq = (pd * pd + one_m_p2).sqrt();
-            // ρ_max = −pd + sq without cancellation.
-            let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
-            let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
-            let speed_per_rho = speed_scale * sp;
-            // Panel A: the Newtonian zone around the pole, ρ ∈ [0, ρ_a], when it matters.
-            let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
-            let mut sums = (0.0, 0.0);
-            let mut u_len = 1.0;
-            if zone_on {
-                // A smooth min(8 ρ_zone, ρ_max / 2), so the panel moves smoothly with φ.
-                let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
-                u_len = (1.0 - rho_a / rho_max).sqrt();
-                let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
-                    let rho = rho_a * t;
-                    let root = ((rho_max - rho) * (rho + 2.0 * sq - rho_max)).max(0.0).sqrt();
-                    (rho, w * rho_a, root)
-                });
-                sums = pole_ray_sums(lub, s, speed_per_rho, nodes);
-            }
-            // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring;
-            // 1 − r² = (ρ_max − ρ)(ρ − ρ_min) = ρ_max u² (2 sq − ρ_max u²).
-            let edge = EdgeMap::on(
-                lub,
-                s,
-                (2.0 * sq * rho_max).sqrt(),
-                speed_per_rho * rho_max,
-                u_len,
-            );
-            let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
-                let (un, dun) = edge.map(t);
-                let (u, du) = (un * u_len, dun * u_len);
-                let rho = rho_max * (1.0 - u * u);
-                let root = (rho_max * (2.0 * sq - rho_max * u * u)).max(0.0).sqrt() * u;
-                (rho, w * du * 2.0 * rho_max * u, root)
+    for &(off, wphi) in &fan.rays {
+        let phi = phi_c + off;
+        let (sphi, cphi) = phi.sin_cos();
+        let pd = up * cphi + vp * sphi;
+        let sq = (pd * pd + one_m_p2).sqrt();
+        // ρ_max = −pd + sq without cancellation.
+        let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
+        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+        let speed_per_rho = speed_scale * sp;
+        // Panel A: the Newtonian zone around the pole, ρ ∈ [0, ρ_a], when it matters.
+        let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
+        let mut sums = (0.0, 0.0);
+        let mut u_len = 1.0;
+        if zone_on {
+            // A smooth min(8 ρ_zone, ρ_max / 2), so the panel moves smoothly with φ.
+            let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
+            u_len = (1.0 - rho_a / rho_max).sqrt();
+            let nodes = rx.iter().zip(rw).map(|(&t, &w)| {
+                let rho = rho_a * t;
+                let root = ((rho_max - rho) * (rho + 2.0 * sq - rho_max)).max(0.0).sqrt();
+                (rho, w * rho_a, root)
             });
-            let b = pole_ray_sums(lub, s, speed_per_rho, nodes);
-            sums.0 += b.0;
-            sums.1 += b.1;
-            add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+            sums = pole_ray_sums(lub, s, speed_per_rho, nodes);
         }
+        // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring;
+        // 1 − r² = (ρ_max − ρ)(ρ − ρ_min) = ρ_max u² (2 sq − ρ_max u²).
+        let edge = EdgeMap::on(
+            lub,
+            s,
+            (2.0 * sq * rho_max).sqrt(),
+            speed_per_rho * rho_max,
+            u_len,
+        );
+        let nodes = rx.iter().zip(rw).map(|(&t, &w)| {
+            let (un, dun) = edge.map(t);
+            let (u, du) = (un * u_len, dun * u_len);
+            let rho = rho_max * (1.0 - u * u);
+            let root = (rho_max * (2.0 * sq - rho_max * u * u)).max(0.0).sqrt() * u;
+            (rho, w * du * 2.0 * rho_max * u, root)
+        });
+        let b = pole_ray_sums(lub, s, speed_per_rho, nodes);
+        sums.0 += b.0;
+        sums.1 += b.1;
+        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
     }
     acc
 }
@@ -445,12 +653,10 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
     let mut acc = Traction::default();
     let pm = (up * up + vp * vp).sqrt();
     let phi0 = (-vp).atan2(-up);
-    let delta = (1.0 / pm).min(1.0).asin();
     let speed_scale = s.omega_spin.abs();
-    for (&tc, &wc) in rule.angle_x.iter().zip(&rule.angle_w) {
-        let chi = PI * (tc - 0.5);
-        let off = delta * chi.sin();
-        let wphi = PI * wc * delta * chi.cos();
+    let fan = RayFan::new(lub, s, rule, up, vp, false);
+    let (rx, rw) = rule.radial(fan.band);
+    for &(off, wphi) in &fan.rays {
         let phi = phi0 + off;
         let (sphi, cphi) = phi.sin_cos();
         let so = pm * off.sin();
@@ -464,7 +670,7 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
         for end in [-1.0f64, 1.0] {
             let rho_edge = mid + end * half;
             let edge = EdgeMap::new(lub, s, 0.5 * PI * half, speed_per_rho * rho_edge);
-            let nodes = rule.radial_x.iter().zip(&rule.radial_w).map(|(&t, &w)| {
+            let nodes = rx.iter().zip(rw).map(|(&t, &w)| {
                 let (u, du) = edge.map(t);
                 let (st, ct) = (0.5 * PI * u).sin_cos();
                 let rho = mid + end * half * ct;

@@ -25,8 +25,8 @@
 use super::lubricant::{limiting_shear_stress, ln_viscosity};
 use super::simd_math::{self as m, Lanes, Portable};
 use super::traction::{
-    classify, pole_zone_radius, traction_scalar, ContactState, EdgeMap, Rule, RuleKind, Traction,
-    ANGLE_WIDTH, POLE_ZONE_MIN, WIDTH_FACTOR,
+    classify, pole_zone_radius, traction_scalar, ContactState, RayFan, Rule, RuleKind, Traction,
+    POLE_ZONE_MIN, WIDTH_FACTOR,
 };
 use crate::design::Lubricant;
 use std::cell::Cell;
@@ -326,19 +326,6 @@ impl<S: Lanes> VMap<S> {
         VMap::sinh(u_star, w, ok)
     }
 
-    /// A scalar map on all lanes.
-    #[inline(always)]
-    fn splat(e: &EdgeMap) -> VMap<S> {
-        let on = S::splat(if e.active { 1.0 } else { 0.0 });
-        VMap {
-            u_star: S::splat(e.u_star),
-            w: S::splat(e.w),
-            mu: S::splat(e.mu),
-            eta: S::splat(e.eta),
-            active: S::eq(on, S::splat(1.0)),
-        }
-    }
-
     /// [`EdgeMap::map`]: u(t), du/dt.
     #[inline(always)]
     fn map(&self, t: S::V) -> (S::V, S::V) {
@@ -436,7 +423,7 @@ fn kernel<S: Lanes>(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction 
         RuleKind::Rest => return Traction::default(),
         RuleKind::Far => far_rule::<S>(&c, s, rule),
         RuleKind::Inside => inside_rule::<S>(&c, lub, s, rule, up, vp),
-        RuleKind::Outside => outside_rule::<S>(&c, s, rule, up, vp),
+        RuleKind::Outside => outside_rule::<S>(&c, lub, s, rule, up, vp),
     };
     let ab = s.a * s.b;
     Traction {
@@ -460,27 +447,18 @@ fn inside_rule<S: Lanes>(
     let one_m_p2 = 1.0 - p2;
     let speed_scale = s.omega_spin.abs();
     let p_pole = s.p0 * one_m_p2.max(0.0).sqrt();
-    let phi_n = vp.atan2(up);
-    let pm = p2.sqrt();
-    let amap = VMap::<S>::splat(&EdgeMap::sinh(
-        0.0,
-        (ANGLE_WIDTH * (2.0 * (1.0 - pm)).sqrt() / PI).min(1.0),
-    ));
+    let fan = RayFan::new(lub, s, rule, up, vp, true);
+    let (rx, rw) = rule.radial(fan.band);
+    let phi_c = (-vp).atan2(-up);
     let zone_on = pole_zone_radius(lub, s, p_pole, speed_scale * s.a.min(s.b)) > POLE_ZONE_MIN;
     // ln ρ_zone = zone_c − ln(speed_per_rho), as `pole_zone_radius` groups it.
     let zone_c = (limiting_shear_stress(lub, p_pole) * s.film).ln() - ln_viscosity(lub, p_pole);
-    let nh = rule.half_angle_x.len();
-    let n_rays = 2 * nh;
+    let n_rays = fan.rays.len();
     let (zero, one, two) = (S::splat(0.0), S::splat(1.0), S::splat(2.0));
     let mut start = 0;
     while start < n_rays {
-        let (ta, wa, side) = chunk::<S>(start, n_rays, |k| {
-            let side = if k < nh { -1.0 } else { 1.0 };
-            (rule.half_angle_x[k % nh], rule.half_angle_w[k % nh], side)
-        });
-        let (ua, dua) = amap.map(ta);
-        let phi = S::splat(phi_n) + side * S::splat(PI) * ua;
-        let wphi = S::splat(PI) * wa * dua;
+        let (off, wphi, _) = chunk::<S>(start, n_rays, |k| (fan.rays[k].0, fan.rays[k].1, 0.0));
+        let phi = S::splat(phi_c) + off;
         let (sphi, cphi) = m::sin_cos::<S>(phi);
         let pd = S::splat(up) * cphi + S::splat(vp) * sphi;
         let sq = S::sqrt(pd * pd + S::splat(one_m_p2));
@@ -493,7 +471,7 @@ fn inside_rule<S: Lanes>(
             let rho_zone = m::exp::<S>(S::min(S::splat(zone_c) - m::ln::<S>(spr), S::splat(700.0)));
             let rho_a = one / (one / (S::splat(8.0) * rho_zone) + two / rho_max);
             u_len = S::sqrt(one - rho_a / rho_max);
-            for (&t, &w) in rule.radial_x.iter().zip(&rule.radial_w) {
+            for (&t, &w) in rx.iter().zip(rw) {
                 let rho = rho_a * S::splat(t);
                 let root = S::sqrt_fast(S::max((rho_max - rho) * (rho + two * sq - rho_max), zero));
                 pole_node::<S>(c, spr, rho, S::splat(w) * rho_a, root, &mut s0, &mut s1);
@@ -501,7 +479,7 @@ fn inside_rule<S: Lanes>(
         }
         let edge = VMap::<S>::on(c, S::sqrt(two * sq * rho_max), spr * rho_max, u_len);
         let (mut b0, mut b1) = (zero, zero);
-        for (&t, &w) in rule.radial_x.iter().zip(&rule.radial_w) {
+        for (&t, &w) in rx.iter().zip(rw) {
             let (un, dun) = edge.map(S::splat(t));
             let (u, du) = (un * u_len, dun * u_len);
             let rho = rho_max * (one - u * u);
@@ -517,22 +495,26 @@ fn inside_rule<S: Lanes>(
 }
 
 #[inline(always)]
-fn outside_rule<S: Lanes>(c: &Consts, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
+fn outside_rule<S: Lanes>(
+    c: &Consts,
+    lub: &Lubricant,
+    s: &ContactState,
+    rule: &Rule,
+    up: f64,
+    vp: f64,
+) -> Traction {
     let mut acc = Acc::<S>::zero();
     let pm = (up * up + vp * vp).sqrt();
     let phi0 = (-vp).atan2(-up);
-    let delta = (1.0 / pm).min(1.0).asin();
     let speed_scale = s.omega_spin.abs();
-    let n_rays = rule.angle_x.len();
+    let fan = RayFan::new(lub, s, rule, up, vp, false);
+    let (rx, rw) = rule.radial(fan.band);
+    let n_rays = fan.rays.len();
     let (zero, one) = (S::splat(0.0), S::splat(1.0));
     let half_pi = S::splat(0.5 * PI);
     let mut start = 0;
     while start < n_rays {
-        let (tc, wc, _) = chunk::<S>(start, n_rays, |k| (rule.angle_x[k], rule.angle_w[k], 0.0));
-        let chi = S::splat(PI) * (tc - S::splat(0.5));
-        let (schi, cchi) = m::sin_cos::<S>(chi);
-        let off = S::splat(delta) * schi;
-        let wphi = S::splat(PI) * wc * S::splat(delta) * cchi;
+        let (off, wphi, _) = chunk::<S>(start, n_rays, |k| (fan.rays[k].0, fan.rays[k].1, 0.0));
         let (sphi, cphi) = m::sin_cos::<S>(S::splat(phi0) + off);
         let (soff, coff) = m::sin_cos::<S>(off);
         let so = S::splat(pm) * soff;
@@ -546,7 +528,7 @@ fn outside_rule<S: Lanes>(c: &Consts, s: &ContactState, rule: &Rule, up: f64, vp
             let rho_edge = mid + end_half;
             let edge = VMap::<S>::on(c, half_pi * half, spr * rho_edge, one);
             let (mut a0, mut a1) = (zero, zero);
-            for (&t, &w) in rule.radial_x.iter().zip(&rule.radial_w) {
+            for (&t, &w) in rx.iter().zip(rw) {
                 let (u, du) = edge.map(S::splat(t));
                 let (st, ct) = m::sin_cos::<S>(half_pi * u);
                 let rho = mid + end_half * ct;
