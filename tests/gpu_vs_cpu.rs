@@ -18,7 +18,7 @@ use tcvt::physics::contact::{equivalent_modulus, hertz};
 use tcvt::physics::geometry::{cavity_geometry, Attitude};
 use tcvt::physics::lubricant::{film_thickness, limiting_shear_stress, ln_viscosity, shear_stress};
 use tcvt::physics::traction::{classify, relative_error, traction, ContactState, RuleKind, Traction};
-use tcvt::physics::{solve, OperatingPoint, SolverConfig, Status};
+use tcvt::physics::{solve, OperatingPoint, Search, SolverConfig, Status};
 
 /// Write both outputs for inspection and return the path.
 fn dump(name: &str, cpu: &impl Debug, gpu: &impl Debug) -> PathBuf {
@@ -369,6 +369,44 @@ fn full_solve_matches_cpu_on_10k_points() {
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
     eprintln!("{}", report.summary());
     fail_with_worst_rows("full_solve", &report, &jobs, &cpu, &gpu);
+}
+
+#[test]
+fn guided_and_bracketed_searches_match_cpu() {
+    let Some(ctx) = context("guided_and_bracketed_searches_match_cpu") else {
+        return;
+    };
+    // The kernel's two balance searches (gpu::GpuSearch), each against the CPU on the same
+    // search: the cold guided one behind `Search::GuidedAlways` and the bracketed one (the
+    // default, as a cold CPU solve), on the same points: both within the full solve's
+    // tolerances, and the guided search with at most 0.8 of the bracketed one's traction
+    // evaluations per solve (measured on tcvt validate's 10,000 points: 9.2 against 14.5).
+    // The old kernel ran the bracketed search whatever the configuration said, so its two
+    // counts were equal.
+    let solver = GpuSolver::new(ctx).expect("GPU solver");
+    let (designs, jobs) = random_jobs(2_000, 2028);
+    let guided = SolverConfig {
+        search: Search::GuidedAlways,
+        ..Default::default()
+    };
+    let bracketed = SolverConfig::default();
+    let mut per_solve = Vec::new();
+    for (name, cfg) in [("guided", &guided), ("bracketed", &bracketed)] {
+        let cpu = solve_cpu(&designs, &jobs, cfg);
+        let gpu = solver.solve(&designs, &jobs, cfg).expect("GPU solve");
+        let report = compare(&designs, &jobs, &cpu, &gpu, cfg, &Tolerances::default());
+        eprintln!("{name}: {}", report.summary());
+        fail_with_worst_rows(&format!("search_{name}"), &report, &jobs, &cpu, &gpu);
+        let ok: Vec<_> = gpu.iter().filter(|r| r.status == Status::Ok).copied().collect();
+        assert!(ok.len() > jobs.len() / 2, "{name}: only {} points ok", ok.len());
+        per_solve.push(tcvt::batch::evaluations_per_solve(&ok));
+    }
+    let (g, b) = (per_solve[0], per_solve[1]);
+    eprintln!("GPU evaluations per ok solve: guided {g:.2}, bracketed {b:.2}");
+    assert!(
+        g <= 0.8 * b,
+        "guided search: {g:.2} evaluations per solve, bracketed {b:.2} (want ≤ 0.8×)"
+    );
 }
 
 #[test]

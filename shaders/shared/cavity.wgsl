@@ -1,6 +1,8 @@
-// Steady state of one cavity in f32, mirror of physics::cavity::solve: bracket and
-// Anderson-Björck on s_in (input-disk torque balance), then on s_out (roller balance
-// about its axis). Same statuses as physics::Status.
+// Steady state of one cavity in f32, mirror of physics::cavity::solve: s_in on the
+// input-disk torque balance, then s_out on the roller balance about its axis, each by the
+// guided search of a cold physics::cavity::root_from (Params::search = SEARCH_GUIDED, forward
+// flow) or by a bracket and Anderson-Björck (SEARCH_BRACKETED, and reverse flow). Same
+// statuses as physics::Status.
 
 struct ContactOut {
     normal_load: f32,
@@ -128,13 +130,24 @@ const S_MAX: f32 = 1.0;
 const SLIP_GUESS: f32 = 5e-3;
 const S_MIN: f32 = -1.0;
 
-// Stages of the root search of one balance (physics::cavity::bracket from a guess, then
-// physics::cavity::anderson_bjorck).
+// Stages of the root search of one balance. Bracketed (physics::cavity::bracket from a
+// guess, then physics::cavity::anderson_bjorck): F0, DOWN, UP, AB, AB_LAST. Guided
+// (physics::cavity::root_from): G0 (the guess), then G (the loop, one evaluation a pass).
 const STAGE_F0: u32 = 0u;
 const STAGE_DOWN: u32 = 1u;
 const STAGE_UP: u32 = 2u;
 const STAGE_AB: u32 = 3u;
 const STAGE_AB_LAST: u32 = 4u;
+const STAGE_G0: u32 = 5u;
+const STAGE_G: u32 = 6u;
+
+// Params::search: which search the balances use (gpu::GpuSearch).
+const SEARCH_BRACKETED: u32 = 0u;
+const SEARCH_GUIDED: u32 = 1u;
+
+// Which ends of the guided search's bracket are known (Search::have).
+const HAVE_LO: u32 = 1u;
+const HAVE_HI: u32 = 2u;
 
 // State of the root search of one balance.
 struct Search {
@@ -148,6 +161,19 @@ struct Search {
     iter: u32,
     ftol: f32,
     guess: f32,
+    // Guided search only: the slip to evaluate next, the bracket ends known (HAVE_*), the
+    // last three points (slip, balance; newest p2) and how many there are, the last two
+    // step lengths (Brent's safeguard), the last extrapolation step, and the Newton start.
+    x: f32,
+    have: u32,
+    p0: vec2<f32>,
+    p1: vec2<f32>,
+    p2: vec2<f32>,
+    n_pts: u32,
+    steps: vec2<f32>,
+    last_step: f32,
+    rel_slope: f32,
+    offset: f32,
 }
 
 // A search from a first guess: the bracket grows from it, the distance doubling
@@ -163,8 +189,25 @@ fn search_start(ftol: f32, guess: f32) -> Search {
     return q;
 }
 
+// A guided search (physics::cavity::root_from) from a first guess, its first step Newton's
+// with the slope rel_slope·(f(guess) + offset) (rel_slope ≤ 0: unknown, then 1/guess).
+fn guided_start(ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
+    var q = search_start(ftol, guess);
+    q.stage = STAGE_G0;
+    q.x = q.guess;
+    q.have = 0u;
+    q.n_pts = 0u;
+    q.rel_slope = rel_slope;
+    q.offset = offset;
+    q.iter = 0u;
+    return q;
+}
+
 // The slip to evaluate next.
 fn search_next(q: Search) -> f32 {
+    if (q.stage >= STAGE_G0) {
+        return q.x;
+    }
     if (q.stage == STAGE_F0) {
         return q.guess;
     } else if (q.stage == STAGE_DOWN) {
@@ -186,10 +229,16 @@ const SEARCH_ROOT: u32 = 1u;
 const SEARCH_ROOT_UNCONVERGED: u32 = 2u;
 const SEARCH_GROSS_SLIP: u32 = 3u;
 const SEARCH_TOO_LOW: u32 = 4u;
+// Guided only: the root is Search::x, the secant root of the last two evaluations (p1, p2),
+// not evaluated (physics::cavity::secant_finish).
+const SEARCH_ROOT_BETWEEN: u32 = 5u;
 
 // Take the balance value f at slip s; returns one of SEARCH_*.
 fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
     let stage = (*q).stage;
+    if (stage >= STAGE_G0) {
+        return guided_update(q, s, f);
+    }
     if (stage == STAGE_F0) {
         if (f >= 0.0) {
             (*q).hi = s;
@@ -267,6 +316,192 @@ fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
     return SEARCH_ROOT_UNCONVERGED;
 }
 
+// The guided search's bracket: lo has f < 0, hi has f ≥ 0 (root_from's `put`).
+fn guided_put(q: ptr<function, Search>, x: f32, fx: f32) {
+    if (fx < 0.0) {
+        (*q).lo = x;
+        (*q).f_lo = fx;
+        (*q).have |= HAVE_LO;
+    } else {
+        (*q).hi = x;
+        (*q).f_hi = fx;
+        (*q).have |= HAVE_HI;
+    }
+}
+
+fn guided_push(q: ptr<function, Search>, x: f32, fx: f32) {
+    (*q).p0 = (*q).p1;
+    (*q).p1 = (*q).p2;
+    (*q).p2 = vec2<f32>(x, fx);
+    (*q).n_pts = min((*q).n_pts + 1u, 3u);
+}
+
+// The slope of a secant through the last two points, or through the bracket's ends when
+// those do not give a positive one; 0 when neither does (physics::cavity::secant_slope).
+fn secant_slope(q: Search) -> f32 {
+    if (q.n_pts >= 2u && q.p2.x != q.p1.x) {
+        let s = (q.p2.y - q.p1.y) / (q.p2.x - q.p1.x);
+        if (s > 0.0) {
+            return s;
+        }
+    }
+    if (q.have == (HAVE_LO | HAVE_HI) && q.hi != q.lo) {
+        let s = (q.f_hi - q.f_lo) / (q.hi - q.lo);
+        if (s > 0.0) {
+            return s;
+        }
+    }
+    return 0.0;
+}
+
+// The secant root c of the last two points when the linear interpolant's estimated error
+// there is under a tenth of ftol and c lies inside the bracket (where there is one): (c, 1);
+// (0, 0) otherwise (physics::cavity::secant_finish).
+fn secant_finish(q: Search) -> vec2<f32> {
+    let x0 = q.p0.x;
+    let x1 = q.p1.x;
+    let x2 = q.p2.x;
+    let f0 = q.p0.y;
+    let f1 = q.p1.y;
+    let f2 = q.p2.y;
+    if (q.n_pts < 3u || x0 == x1 || x1 == x2 || x0 == x2 || f1 == f2) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    let c = x2 - f2 * (x2 - x1) / (f2 - f1);
+    let d2 = ((f2 - f1) / (x2 - x1) - (f1 - f0) / (x1 - x0)) / (x2 - x0);
+    let err = abs(d2 * (c - x1) * (c - x2));
+    var inside = true;
+    if (q.have == (HAVE_LO | HAVE_HI)) {
+        inside = c >= min(q.lo, q.hi) && c <= max(q.lo, q.hi);
+    }
+    if (err <= 0.1 * q.ftol && inside) {
+        return vec2<f32>(c, 1.0);
+    }
+    return vec2<f32>(0.0, 0.0);
+}
+
+// Inverse quadratic interpolation through the last three points (the secant through the last
+// two when the values are not distinct): (x, 1); (0, 0) when neither is defined
+// (physics::cavity::interpolate).
+fn interpolate(q: Search) -> vec2<f32> {
+    let x0 = q.p0.x;
+    let x1 = q.p1.x;
+    let x2 = q.p2.x;
+    let f0 = q.p0.y;
+    let f1 = q.p1.y;
+    let f2 = q.p2.y;
+    if (q.n_pts >= 3u && f0 != f1 && f0 != f2 && f1 != f2) {
+        let c = x0 * f1 * f2 / ((f0 - f1) * (f0 - f2)) + x1 * f0 * f2 / ((f1 - f0) * (f1 - f2))
+            + x2 * f0 * f1 / ((f2 - f0) * (f2 - f1));
+        return vec2<f32>(c, 1.0);
+    }
+    if (q.n_pts >= 2u && f1 != f2) {
+        return vec2<f32>(x2 - f2 * (x2 - x1) / (f2 - f1), 1.0);
+    }
+    return vec2<f32>(0.0, 0.0);
+}
+
+// One evaluation of the guided search (physics::cavity::root_from): the guess (STAGE_G0,
+// then the first, Newton step) or one pass of its loop (STAGE_G). Stops as the bracketed
+// search does in f32: |f| ≤ ftol, or a bracket narrower than xtol_rel·(1 + |x|).
+fn guided_update(q: ptr<function, Search>, x: f32, fx: f32) -> u32 {
+    guided_put(q, x, fx);
+    guided_push(q, x, fx);
+    if (abs(fx) <= (*q).ftol) {
+        return SEARCH_ROOT;
+    }
+    if ((*q).stage == STAGE_G0) {
+        // First step: Newton with the relative slope (1/x0 when none is known).
+        let x0 = x;
+        let f0 = fx;
+        let load = f0 + (*q).offset;
+        var sigma = 0.0;
+        if ((*q).rel_slope > 0.0) {
+            sigma = (*q).rel_slope;
+        } else if (x0 > 0.0) {
+            sigma = 1.0 / x0;
+        }
+        let slope0 = sigma * load;
+        var x1: f32;
+        if (slope0 > 0.0) {
+            x1 = x0 - f0 / slope0;
+        } else if (f0 < 0.0) {
+            x1 = x0 + max(abs(x0), 1e-4);
+        } else {
+            x1 = x0 - max(abs(x0), 1e-4);
+        }
+        var xn = clamp(x1, S_MIN, S_MAX);
+        if (xn == x0) {
+            xn = select(S_MIN, S_MAX, f0 < 0.0);
+        }
+        (*q).last_step = abs(xn - x0);
+        (*q).steps = vec2<f32>(3.0e38, (*q).last_step);
+        (*q).x = xn;
+        (*q).stage = STAGE_G;
+        return SEARCH_GOING;
+    }
+    (*q).iter += 1u;
+    let fin = secant_finish(*q);
+    if (fin.y != 0.0) {
+        (*q).x = fin.x;
+        return SEARCH_ROOT_BETWEEN;
+    }
+    var next: f32;
+    if ((*q).have == (HAVE_LO | HAVE_HI)) {
+        let a = (*q).lo;
+        let fa = (*q).f_lo;
+        let b = (*q).hi;
+        let fb = (*q).f_hi;
+        if (abs(b - a) <= params.xtol_rel * (1.0 + abs(x))) {
+            return SEARCH_ROOT;
+        }
+        let l = min(a, b);
+        let h = max(a, b);
+        let ip = interpolate(*q);
+        var c = ip.x;
+        if (ip.y == 0.0 || !(c > l && c < h)) {
+            c = (a * fb - b * fa) / (fb - fa);
+        }
+        // Bisect when the interpolation leaves the bracket or does not shrink the step to
+        // under half the one before last.
+        if (!(c > l && c < h) || abs(c - x) >= 0.5 * (*q).steps.x) {
+            c = 0.5 * (l + h);
+        }
+        next = c;
+    } else {
+        // Not bracketed: f has one sign at every point so far.
+        let up = fx < 0.0;
+        if (up && x >= S_MAX) {
+            return SEARCH_GROSS_SLIP;
+        }
+        if (!up && x <= S_MIN) {
+            return SEARCH_TOO_LOW;
+        }
+        let xp = (*q).p1.x;
+        let fp = (*q).p1.y;
+        var step = 2.0 * (*q).last_step;
+        if (x != xp) {
+            let sl = (fx - fp) / (x - xp);
+            if (sl > 0.0) {
+                step = abs(-fx / sl);
+            }
+        }
+        step = max(min(step, 8.0 * (*q).last_step), params.xtol_rel * (1.0 + abs(x)));
+        (*q).last_step = step;
+        if (up) {
+            next = min(x + step, S_MAX);
+        } else {
+            next = max(x - step, S_MIN);
+        }
+    }
+    (*q).steps = vec2<f32>((*q).steps.y, abs(next - x));
+    (*q).x = next;
+    if ((*q).iter >= params.max_iter) {
+        return SEARCH_ROOT_UNCONVERGED;
+    }
+    return SEARCH_GOING;
+}
+
 fn contact_out(su: SetupGpu, ev: Eval) -> ContactOut {
     var c: ContactOut;
     c.normal_load = su.q;
@@ -320,6 +555,8 @@ struct CavityState {
     ratio_ideal: f32,
     ev_e: Eval,
     ev_s: Eval,
+    // The traction of the last evaluation (the secant finish interpolates from it).
+    tr_last: vec3<f32>,
 }
 
 fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
@@ -357,11 +594,25 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
     st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
     st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
     st.which = 0u;
-    st.q = search_start(params.ftol_rel * abs(st.ctx.torque_target), flow_of(st.ctx) * SLIP_GUESS);
+    st.q = balance_start(st.ctx, params.ftol_rel * abs(st.ctx.torque_target), flow_of(st.ctx) * SLIP_GUESS, 0.0, st.ctx.torque_target);
     st.converged = 1u;
     st.evals = 0u;
     st.running = 1u;
     return st;
+}
+
+// Does the balance search of this job run guided (physics::cavity::root_from)? As on the CPU
+// (physics::cavity::solve_from), reverse flow keeps the bracketed search.
+fn guided_search(ctx: SolveCtx) -> bool {
+    return params.search == SEARCH_GUIDED && ctx.torque_target > 0.0;
+}
+
+// The search of a balance from its guess: guided or bracketed (guided_search).
+fn balance_start(ctx: SolveCtx, ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
+    if (guided_search(ctx)) {
+        return guided_start(ftol, guess, rel_slope, offset);
+    }
+    return search_start(ftol, guess);
 }
 
 // One traction evaluation of the running search: s_in on the input-disk torque balance
@@ -373,11 +624,13 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
     let which = (*st).which;
     let ctx = (*st).ctx;
     var q = (*st).q;
-    let s = search_next(q);
-    let ev = eval_contact(d, ctx, which, s);
+    var s = search_next(q);
+    var ev = eval_contact(d, ctx, which, s);
     (*st).evals += 1u;
     let code = search_update(&q, s, balance_of(ctx, which, ev.tr));
     (*st).q = q;
+    let tr_prev = (*st).tr_last;
+    (*st).tr_last = ev.tr;
     // Past the slip in the direction of flow the traction cannot carry the demand (gross
     // slip); the other way nothing brings the balance down (physics::cavity::BracketError).
     let flow = flow_of(ctx);
@@ -389,8 +642,28 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
         }
         (*st).running = 0u;
     } else if (code != SEARCH_GOING) {
-        if (code != SEARCH_ROOT) {
+        if (code == SEARCH_ROOT_UNCONVERGED) {
             (*st).converged = 0u;
+        }
+        if (code == SEARCH_ROOT_BETWEEN) {
+            // The secant root of the last two evaluations: the contact state there (no
+            // integral), the traction interpolated linearly between them (Recent::recall).
+            let a = q.p1.x;
+            let b = q.p2.x;
+            s = q.x;
+            let w = (s - a) / (b - a);
+            let tr = tr_prev + w * (ev.tr - tr_prev);
+            var kin: Kin;
+            var su: SetupGpu;
+            if (which == 0u) {
+                su = ctx.e;
+                kin = input_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_e, s);
+            } else {
+                su = ctx.s;
+                kin = output_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_r, s);
+            }
+            ev.st = contact_state(d, ctx, su, kin);
+            ev.tr = tr;
         }
         if (which == 0u) {
             (*st).s_in = s;
@@ -399,16 +672,20 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
             let h_over_r = d.h / d.cavity_radius;
             let tr_e = ev.tr;
             let t_bl = (*st).t_bl;
+            let drive = d.r_r * (tr_e.x * cos(ctx.e.phi) + tr_e.y * sin(ctx.e.phi)) + h_over_r * tr_e.z - t_bl;
             (*st).ctx.omega_r = omega_r;
-            (*st).ctx.drive = d.r_r * (tr_e.x * cos(ctx.e.phi) + tr_e.y * sin(ctx.e.phi)) + h_over_r * tr_e.z - t_bl;
+            (*st).ctx.drive = drive;
             let scale = d.r_r * (abs(tr_e.x) + abs(tr_e.y)) + h_over_r * abs(tr_e.z) + t_bl;
             (*st).which = 1u;
-            // Both contacts carry about the same traction: s_in is the output's best guess.
+            // Both contacts carry about the same traction: s_in (and the input balance's
+            // relative slope) is the output's best guess.
             var guess = flow * SLIP_GUESS;
+            var rel_slope = 0.0;
             if (flow * s > 1e-4 && flow * s < 0.5) {
                 guess = s;
+                rel_slope = secant_slope(q) / ctx.torque_target;
             }
-            (*st).q = search_start(params.ftol_rel * scale, guess);
+            (*st).q = balance_start((*st).ctx, params.ftol_rel * scale, guess, rel_slope, drive);
         } else {
             (*st).s_out = s;
             (*st).ev_s = ev;

@@ -70,5 +70,6 @@ struct Params {
     ftol_rel: f32,
     xtol_rel: f32,
     n_half: u32,
-    _pad0: u32,
+    // The balances' root search: SEARCH_BRACKETED or SEARCH_GUIDED (shared/cavity.wgsl).
+    search: u32,
 }

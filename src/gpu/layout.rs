@@ -138,7 +138,8 @@ gpu_struct!(
         xtol_rel: f32,
         /// Nodes of each half-fan of the inside rule (n_angle / 2, at least 1).
         n_half: u32,
-        _pad0: u32,
+        /// The balances' root search (`GpuSearch` as u32; shared/cavity.wgsl SEARCH_*).
+        search: u32,
     }
 );
 

@@ -15,7 +15,7 @@ pub mod layout;
 pub mod shaders;
 
 use crate::physics::traction::Rule;
-use crate::physics::SolverConfig;
+use crate::physics::{Search, SolverConfig};
 pub use adapter::{
     adapters, auto_verdict, instance, instance_with, pick, pick_auto, AdapterSummary, AutoVerdict,
     GpuContext, VALIDATED_BACKENDS,
@@ -41,6 +41,34 @@ pub const MAX_RULE_NODES: usize = 1024;
 /// XTOL_REL·(1 + |s|).
 pub const FTOL_REL: f32 = 1e-7;
 pub const XTOL_REL: f32 = 1.2e-7;
+
+/// The root search of the cavity kernel's two balances (`Params::search`,
+/// shaders/shared/cavity.wgsl `SEARCH_*`). The GPU takes no caller's guess: every solve is
+/// cold, from the built-in guesses of `physics::cavity::solve_from`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum GpuSearch {
+    /// A bracket grown by doubling from the guess, then Anderson-Björck (the search before
+    /// issue 9; the CPU's `Search::Bracketed`).
+    Bracketed = 0,
+    /// The cold guided search of `physics::cavity::root_from` (Newton start, secant
+    /// extrapolation, inverse quadratic interpolation with Brent's safeguard, secant finish)
+    /// in forward flow; reverse flow stays bracketed, as on the CPU.
+    Guided = 1,
+}
+
+impl GpuSearch {
+    /// The kernel's search for a solver configuration, the CPU's cold path
+    /// (`physics::cavity::solve_from` without a guess): `Search::GuidedAlways` runs guided;
+    /// `Search::Guided` (the default) and `Search::Bracketed` keep the bracketed search, as a
+    /// cold CPU solve does while the traction quadrature's weak band is open (docs/gpu.md).
+    pub fn of(search: Search) -> GpuSearch {
+        match search {
+            Search::GuidedAlways => GpuSearch::Guided,
+            Search::Guided | Search::Bracketed => GpuSearch::Bracketed,
+        }
+    }
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -204,7 +232,7 @@ pub fn params(cfg: &SolverConfig) -> Params {
         ftol_rel: FTOL_REL,
         xtol_rel: XTOL_REL,
         n_half: cfg.rule.half_angle_x.len() as u32,
-        _pad0: 0,
+        search: GpuSearch::of(cfg.search) as u32,
     }
 }
 
