@@ -168,6 +168,10 @@ pub struct Report {
     /// Points both backends solve `ok` whose outputs are ill-conditioned at f32 noise
     /// (see `Tolerances::noise_delta`), with the outputs concerned.
     pub ill_conditioned: Vec<(usize, Vec<&'static str>)>,
+    /// Mean traction-integral evaluations per solve over every point, as each backend counts
+    /// them (`CavityResult::evaluations`).
+    pub cpu_evaluations_per_solve: f64,
+    pub gpu_evaluations_per_solve: f64,
     pub worst: Vec<Worst>,
     pub pass: bool,
     /// Why it failed, one line per reason.
@@ -538,6 +542,8 @@ pub fn compare(
         real_disagreements: real,
         disagreements: st.disagreements,
         ill_conditioned: ill,
+        cpu_evaluations_per_solve: super::evaluations_per_solve(cpu),
+        gpu_evaluations_per_solve: super::evaluations_per_solve(gpu),
         worst,
         pass: failures.is_empty(),
         failures,
@@ -589,6 +595,11 @@ impl Report {
         for (i, outs) in self.ill_conditioned.iter().take(10) {
             let _ = writeln!(s, "  job {i}: {}", outs.join(", "));
         }
+        let _ = writeln!(
+            s,
+            "traction evaluations per solve: cpu {:.2}, gpu {:.2}",
+            self.cpu_evaluations_per_solve, self.gpu_evaluations_per_solve
+        );
         let _ = writeln!(s, "worst over the remaining both-ok points:");
         let _ = writeln!(
             s,

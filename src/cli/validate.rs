@@ -7,6 +7,7 @@ use clap::Args;
 use std::time::Instant;
 use tcvt::batch::validate::{compare, random_jobs, Tolerances};
 use tcvt::batch::{solve_cpu, BackendChoice, Solver};
+use tcvt::physics::{Search, SolverConfig};
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
@@ -19,6 +20,11 @@ pub struct ValidateArgs {
     /// Print one JSON object (the full report) instead of the human summary.
     #[arg(long)]
     pub json: bool,
+    /// The balances' root search on both backends: `default` (cold solves bracketed, as
+    /// the CPU's default `Search::Guided`), `guided` (`Search::GuidedAlways`: the guided
+    /// search cold too) or `bracketed` (`Search::Bracketed`).
+    #[arg(long, default_value = "default", value_parser = ["default", "guided", "bracketed"])]
+    pub search: String,
 }
 
 pub fn run(args: ValidateArgs) -> Result<()> {
@@ -27,7 +33,16 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     }
     let gpu = Solver::new(BackendChoice::Gpu).context("tcvt validate needs a GPU adapter")?;
     let (designs, jobs) = random_jobs(args.points, args.seed);
-    let cfg = gpu.config().clone();
+    let search = match args.search.as_str() {
+        "guided" => Search::GuidedAlways,
+        "bracketed" => Search::Bracketed,
+        _ => Search::Guided,
+    };
+    let cfg = SolverConfig {
+        search,
+        ..gpu.config().clone()
+    };
+    let gpu = gpu.with_config(cfg.clone());
     let t = Instant::now();
     let cpu_rows = solve_cpu(&designs, &jobs, &cfg);
     let cpu_s = t.elapsed().as_secs_f64();
@@ -46,6 +61,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
         let v = serde_json::json!({
             "adapter": gpu.device_name(),
             "seed": args.seed,
+            "search": args.search,
             "cpu_seconds": cpu_s,
             "gpu_seconds": gpu_s,
             "report": report,
