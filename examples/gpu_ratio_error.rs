@@ -151,8 +151,14 @@ fn main() {
             let st = &states[2 * n + m].1;
             let t = tcvt::physics::traction::traction(lub, st, &cfg.rule);
             let o = tg[2 * n + m];
+            let kind = match tcvt::physics::traction::classify(st).0 {
+                tcvt::physics::traction::RuleKind::Rest => "rest",
+                tcvt::physics::traction::RuleKind::Inside => "in",
+                tcvt::physics::traction::RuleKind::Outside => "out",
+                tcvt::physics::traction::RuleKind::Far => "far",
+            };
             line += &format!(
-                "  dF/F {:>9.2e} dM/M {:>9.2e}",
+                "  {kind:>3} dF/F {:>9.2e} dM/M {:>9.2e}",
                 (o.fx as f64 - t.fx) / t.fx,
                 (o.mz as f64 - t.mz) / t.mz.abs().max(1e-30)
             );
