@@ -1,6 +1,6 @@
 //! Where the GPU's f32 ratio error comes from, on `tcvt validate`'s random points:
 //! `cargo run --release --example gpu_ratio_error [-- POINTS SEED]` (defaults 10000, 1).
-//! `SEARCH=guided` / `SEARCH=bracketed` set both backends' search (`Search::GuidedAlways` /
+//! `SEARCH=guided` / `SEARCH=bracketed` set both backends' search (`Search::Guided` /
 //! `Search::Bracketed`; else the default); `NORMAL=1` keeps only points below massive slip
 //! (cr ≤ 0.1) in the worst list. Needs a GPU adapter (lavapipe will do).
 //!
@@ -23,11 +23,11 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let n: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(10_000);
     let seed: u64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(1);
-    // SEARCH=guided: both backends on the cold guided search (Search::GuidedAlways);
+    // SEARCH=guided: both backends on the cold guided search (Search::Guided);
     // SEARCH=bracketed: Search::Bracketed; else the default configuration.
     let cfg = SolverConfig {
         search: match std::env::var("SEARCH").as_deref() {
-            Ok("guided") => tcvt::physics::Search::GuidedAlways,
+            Ok("guided") => tcvt::physics::Search::Guided,
             Ok("bracketed") => tcvt::physics::Search::Bracketed,
             _ => tcvt::physics::Search::default(),
         },
@@ -189,12 +189,12 @@ fn main() {
         rs.iter().copied().filter(|r| r.status == Status::Ok).collect()
     };
     let always = SolverConfig {
-        search: tcvt::physics::Search::GuidedAlways,
+        search: tcvt::physics::Search::Guided,
         ..Default::default()
     };
     let cpu_guided = solve_cpu(&designs, &jobs, &always);
     println!(
-        "cpu cold guided (GuidedAlways): evaluations per solve {:.3} (ok {:.3})",
+        "cpu cold guided (Guided): evaluations per solve {:.3} (ok {:.3})",
         evaluations_per_solve(&cpu_guided),
         evaluations_per_solve(&ok(&cpu_guided))
     );

@@ -377,19 +377,19 @@ fn guided_and_bracketed_searches_match_cpu() {
         return;
     };
     // The kernel's two balance searches (gpu::GpuSearch), each against the CPU on the same
-    // search: the cold guided one behind `Search::GuidedAlways` and the bracketed one (the
-    // default, as a cold CPU solve), on the same points: both within the full solve's
+    // search: the cold guided one (`Search::Guided`, the default) and the bracketed one
+    // (`Search::Bracketed`, the search before issue 9), on the same points: both within the full solve's
     // tolerances, and the guided search with at most 0.8 of the bracketed one's traction
     // evaluations per solve (measured on tcvt validate's 10,000 points: 9.2 against 14.5).
     // The old kernel ran the bracketed search whatever the configuration said, so its two
     // counts were equal.
     let solver = GpuSolver::new(ctx).expect("GPU solver");
     let (designs, jobs) = random_jobs(2_000, 2028);
-    let guided = SolverConfig {
-        search: Search::GuidedAlways,
+    let guided = SolverConfig::default();
+    let bracketed = SolverConfig {
+        search: Search::Bracketed,
         ..Default::default()
     };
-    let bracketed = SolverConfig::default();
     let mut per_solve = Vec::new();
     for (name, cfg) in [("guided", &guided), ("bracketed", &bracketed)] {
         let cpu = solve_cpu(&designs, &jobs, cfg);

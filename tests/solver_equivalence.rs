@@ -108,9 +108,9 @@ fn solve_all(
 
 #[test]
 fn new_solver_matches_the_bracketed_one() {
-    // The guided search run cold as well (`Search::GuidedAlways`), against the bracketed one.
+    // The guided search run cold (the default `Search::Guided`), against the bracketed one.
     let cfg = SolverConfig {
-        search: Search::GuidedAlways,
+        search: Search::Guided,
         ..cfg()
     };
     let (designs, jobs) = random_jobs(POINTS, 0x5eed_0009);
@@ -187,10 +187,10 @@ fn warm_starts_match_cold_solves() {
     assert!(evaluations_per_solve(&warm[..POINTS / 4]) < evaluations_per_solve(cold));
 }
 
+/// Failed on 6 of 2,000 points (ratio up to 5.6e-5 off) before the traction quadrature's weak
+/// band was closed: a balance there had several roots within the quadrature's error and the
+/// chain landed on another one.
 #[test]
-#[ignore = "fails on 6 of 2,000 points (ratio up to 5.6e-5, slip_in 4.5e-3 off): inside the \
-            traction quadrature's weak band a balance has several roots within its error and \
-            the chain lands on another one; run it once that band is closed (issue 9 item 1)"]
 fn chained_map_lines_match_cold_solves() {
     // Lines of 16 torques log-spaced over [1, 400] N·m at random designs, tilts and speeds:
     // the shape of a cavity map's torque axis.

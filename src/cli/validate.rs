@@ -20,10 +20,9 @@ pub struct ValidateArgs {
     /// Print one JSON object (the full report) instead of the human summary.
     #[arg(long)]
     pub json: bool,
-    /// The balances' root search on both backends: `default` (cold solves bracketed, as
-    /// the CPU's default `Search::Guided`), `guided` (`Search::GuidedAlways`: the guided
-    /// search cold too) or `bracketed` (`Search::Bracketed`).
-    #[arg(long, default_value = "default", value_parser = ["default", "guided", "bracketed"])]
+    /// The balances' root search on both backends: `guided` (`Search::Guided`, the
+    /// default) or `bracketed` (`Search::Bracketed`, the search before issue 9).
+    #[arg(long, default_value = "guided", value_parser = ["guided", "bracketed"])]
     pub search: String,
 }
 
@@ -34,7 +33,6 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     let gpu = Solver::new(BackendChoice::Gpu).context("tcvt validate needs a GPU adapter")?;
     let (designs, jobs) = random_jobs(args.points, args.seed);
     let search = match args.search.as_str() {
-        "guided" => Search::GuidedAlways,
         "bracketed" => Search::Bracketed,
         _ => Search::Guided,
     };

@@ -60,13 +60,11 @@ pub enum GpuSearch {
 
 impl GpuSearch {
     /// The kernel's search for a solver configuration, the CPU's cold path
-    /// (`physics::cavity::solve_from` without a guess): `Search::GuidedAlways` runs guided;
-    /// `Search::Guided` (the default) and `Search::Bracketed` keep the bracketed search, as a
-    /// cold CPU solve does while the traction quadrature's weak band is open (docs/gpu.md).
+    /// (`physics::cavity::solve_from` without a guess; docs/gpu.md).
     pub fn of(search: Search) -> GpuSearch {
         match search {
-            Search::GuidedAlways => GpuSearch::Guided,
-            Search::Guided | Search::Bracketed => GpuSearch::Bracketed,
+            Search::Guided => GpuSearch::Guided,
+            Search::Bracketed => GpuSearch::Bracketed,
         }
     }
 }

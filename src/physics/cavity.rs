@@ -264,18 +264,13 @@ impl Default for SolverConfig {
 /// The 1-D root search of the two balances (docs/model.md "Cavity steady state").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Search {
-    /// Guided (below) from a caller's guess; without one, bracketed. A cold solve keeps the
-    /// bracketed search's path because inside the quadrature's weak band (spin pole just
-    /// inside the ellipse edge, docs/model.md "Traction") a balance can wiggle at ~1e-3 of
-    /// the traction capacity and have several roots within that error: another search path
-    /// may pick another of them (seen: a ratio 1.5e-5 off, past tests/gpu_vs_cpu.rs's 1e-5
-    /// against the GPU's bracketed search). Once that band is closed, `GuidedAlways` can be
-    /// the default.
+    /// From a guess (the caller's, or the built-in ones for a cold solve), Newton start,
+    /// secant extrapolation, then inverse quadratic interpolation safeguarded by a bracket.
+    /// Cold solves took the bracketed path until the traction quadrature's weak band was
+    /// closed (issue 9): inside it a balance wiggled at ~1e-3 of the capacity and had several
+    /// roots within that error, which another search path could pick.
     #[default]
     Guided,
-    /// From a guess (the caller's, or the built-in ones), secant / inverse quadratic
-    /// interpolation safeguarded by a bracket, cold solves included.
-    GuidedAlways,
     /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
     /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
     /// (tests/solver_equivalence.rs) and the "before" of its evaluation counts.
@@ -709,8 +704,8 @@ const S_MAX: f64 = 1.0;
 /// Most negative slip considered (the driven body overrunning).
 const S_MIN: f64 = -1.0;
 
-/// Solve one cavity (f64 CPU reference), cold: [`solve_from`] without a guess (with the
-/// default [`Search::Guided`], the bracketed search).
+/// Solve one cavity (f64 CPU reference), cold: [`solve_from`] without a guess (the default
+/// [`Search::Guided`] from its built-in guesses).
 pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> CavityResult {
     solve_from(design, op, cfg, None).0
 }
@@ -731,9 +726,8 @@ pub fn solve_from(
     // test is written for forward flow.
     let method = match (cfg.search, guess) {
         _ if op.input_torque < 0.0 => Method::Bracketed,
-        (Search::Guided, Some(g)) => Method::Fast(Some(*g)),
-        (Search::Guided, None) | (Search::Bracketed, _) => Method::Bracketed,
-        (Search::GuidedAlways, g) => Method::Fast(g.copied()),
+        (Search::Guided, g) => Method::Fast(g.copied()),
+        (Search::Bracketed, _) => Method::Bracketed,
     };
     solve_method(design, op, cfg, method)
 }

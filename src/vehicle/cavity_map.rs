@@ -316,12 +316,12 @@ impl Axes {
     }
 }
 
-/// Whether the map's lines are solved as warm-started chains ([`Solver::solve_chains`]). Off:
-/// inside the traction quadrature's weak band (spin pole just inside the ellipse edge) a
-/// balance can have several roots within the quadrature's error, and a warm start may land on
-/// another one than the cold search (tests/solver_equivalence.rs, ignored until that band is
-/// closed: 6 of 2,000 chained points, ratio up to 5.6e-5 off). Turn on with that fix.
-const WARM_LINES: bool = false;
+/// Whether the map's lines are solved as warm-started chains ([`Solver::solve_chains`]).
+/// On since the traction quadrature's weak band was closed (issue 9): before, a balance
+/// there could have several roots within the quadrature's error and a chain landed on
+/// another one than the cold search (6 of 2,000 points, ratio up to 5.6e-5 off); now chained
+/// and cold solves agree to 1e-10 (tests/solver_equivalence.rs).
+const WARM_LINES: bool = true;
 
 /// Solve runs of `chain` jobs (one line each), chained when [`WARM_LINES`] is on.
 fn solve_lines(
