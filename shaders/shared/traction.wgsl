@@ -6,7 +6,7 @@
 // rule_nodes layout: radial_x[n_radial], radial_w[n_radial], angle_x[n_angle], angle_w[n_angle],
 // half_x[n_half], half_w[n_half] (n_half = n_angle / 2, the inside rule's half-fans),
 // quarter_x[n_quarter], quarter_w[n_quarter] (n_angle / 4, the band rule's angular panels),
-// band_x[n_band], band_w[n_band] (BAND_RADIAL · n_radial, the band rule's radial nodes).
+// band_x[n_band], band_w[n_band] (1.5 · n_radial, the band rule's radial nodes).
 
 const FAR_POLE: f32 = 3.0;
 const RULE_REST: u32 = 0u;
@@ -220,20 +220,58 @@ fn tangent_speed(s: TractionState, pm: f32, sp: f32, r: f32) -> f32 {
     return abs(s.omega_spin) * sp * sqrt(max(pm * pm - r * r, 0.0));
 }
 
-// The root of g(r) = r − r_c(V(r)) with the direction factor sp frozen (Illinois, to 1e-6 in
-// f32): physics::traction::core_tangent's `root`.
-fn core_root(d: DesignGpu, s: TractionState, pm: f32, sp: f32) -> f32 {
+fn core_g(d: DesignGpu, s: TractionState, pm: f32, sp: f32, r: f32) -> f32 {
+    return r - core_radius(d, s, tangent_speed(s, pm, sp, r)).x;
+}
+
+// physics::traction::TANGENT_SECANT_STEPS, SKIP_FACTOR, OUTSIDE_BAND_MAX.
+const TANGENT_SECANT_STEPS: i32 = 3;
+const SKIP_FACTOR: f32 = 8.0;
+const OUTSIDE_BAND_MAX: f32 = 1.05;
+
+// One side's second pass of physics::traction::core_tangents: secant steps from r1 with sp at
+// that side's first tangent; (β_c, w_β).
+fn core_side(d: DesignGpu, s: TractionState, pm: f32, sp: f32, r1: f32) -> vec2<f32> {
+    var ra = r1;
+    var ga = core_g(d, s, pm, sp, ra);
+    var rb = max(r1 * (1.0 - 1e-3), 0.0);
+    var gb = core_g(d, s, pm, sp, rb);
+    for (var it = 0; it < TANGENT_SECANT_STEPS; it++) {
+        if (gb == ga) {
+            break;
+        }
+        let rc = clamp(rb - gb * (rb - ra) / (gb - ga), 0.0, pm);
+        ra = rb;
+        ga = gb;
+        rb = rc;
+        gb = core_g(d, s, pm, sp, rb);
+    }
+    if (rb >= pm) {
+        return vec2<f32>(0.5 * PI, NO_EDGE);
+    }
+    return vec2<f32>(asin(rb / pm), core_radius(d, s, tangent_speed(s, pm, sp, rb)).y / sqrt(pm * pm - rb * rb));
+}
+
+// physics::traction::core_tangents: (β_c, w_β) of side −1 in .xy, of side +1 in .zw.
+fn core_tangents(d: DesignGpu, s: TractionState, up: f32, vp: f32, skip_above: f32) -> vec4<f32> {
+    let pm = sqrt(up * up + vp * vp);
+    let none = vec4<f32>(0.5 * PI, NO_EDGE, 0.5 * PI, NO_EDGE);
+    if (pm == 0.0) {
+        return none;
+    }
+    let phi_far = atan2(-vp, -up);
+    let sp1 = ray_sp_at(s, phi_far, 1.0, 0.5 * PI);
     var lo = 0.0;
     var hi = pm;
-    var glo = -core_radius(d, s, tangent_speed(s, pm, sp, 0.0)).x;
+    var glo = core_g(d, s, pm, sp1, 0.0);
     var ghi = pm;
     if (glo >= 0.0) {
-        return 0.0;
+        return vec4<f32>(0.0, NO_EDGE, 0.0, NO_EDGE);
     }
     var last = 0;
     for (var it = 0; it < 100; it++) {
         let r = (lo * ghi - hi * glo) / (ghi - glo);
-        let g = r - core_radius(d, s, tangent_speed(s, pm, sp, r)).x;
+        let g = core_g(d, s, pm, sp1, r);
         if (g < 0.0) {
             lo = r;
             glo = g;
@@ -253,24 +291,14 @@ fn core_root(d: DesignGpu, s: TractionState, pm: f32, sp: f32) -> f32 {
             break;
         }
     }
-    return 0.5 * (lo + hi);
-}
-
-// physics::traction::core_tangent: (β_c, w_β) on one side, in two passes (sp perpendicular
-// to the centre line, then at the first pass's tangent).
-fn core_tangent(d: DesignGpu, s: TractionState, up: f32, vp: f32, side: f32) -> vec2<f32> {
-    let pm = sqrt(up * up + vp * vp);
-    let phi_far = atan2(-vp, -up);
-    if (pm == 0.0) {
-        return vec2<f32>(0.5 * PI, NO_EDGE);
+    let r1 = 0.5 * (lo + hi);
+    if (r1 >= pm || core_radius(d, s, tangent_speed(s, pm, sp1, r1)).y / sqrt(pm * pm - r1 * r1) > skip_above) {
+        return none;
     }
-    let r1 = core_root(d, s, pm, ray_sp_at(s, phi_far, side, 0.5 * PI));
-    let sp = ray_sp_at(s, phi_far, side, asin(min(r1 / pm, 1.0)));
-    let r = core_root(d, s, pm, sp);
-    if (r >= pm) {
-        return vec2<f32>(0.5 * PI, NO_EDGE);
-    }
-    return vec2<f32>(asin(r / pm), core_radius(d, s, tangent_speed(s, pm, sp, r)).y / sqrt(pm * pm - r * r));
+    let beta1 = asin(min(r1 / pm, 1.0));
+    let t0 = core_side(d, s, pm, ray_sp_at(s, phi_far, -1.0, beta1), r1);
+    let t1 = core_side(d, s, pm, ray_sp_at(s, phi_far, 1.0, beta1), r1);
+    return vec4<f32>(t0, t1);
 }
 
 // physics::traction::RayFan, ray by ray: the default fan or the band rule.
@@ -294,8 +322,12 @@ fn make_fan(d: DesignGpu, s: TractionState, up: f32, vp: f32, inside: bool) -> F
     if (!inside) {
         f.end = asin(min(1.0 / pm, 1.0));
     }
-    let t0 = core_tangent(d, s, up, vp, -1.0);
-    let t1 = core_tangent(d, s, up, vp, 1.0);
+    var tt = vec4<f32>(0.5 * PI, NO_EDGE, 0.5 * PI, NO_EDGE);
+    if (inside || pm < OUTSIDE_BAND_MAX) {
+        tt = core_tangents(d, s, up, vp, SKIP_FACTOR * BAND_WIDTH);
+    }
+    let t0 = tt.xy;
+    let t1 = tt.zw;
     f.band = (t0.y < BAND_WIDTH && t0.x < f.end) || (t1.y < BAND_WIDTH && t1.x < f.end);
     f.bc = vec2<f32>(min(t0.x, f.end), min(t1.x, f.end));
     f.bmap0 = edge_sinh(0.0, clamp(t0.y / max(f.end - f.bc.x, 1e-30), 1e-9, 1.0));

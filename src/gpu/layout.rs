@@ -142,7 +142,7 @@ gpu_struct!(
         search: u32,
         /// Nodes of each angular panel of the band rule (n_angle / 4, at least 1).
         n_quarter: u32,
-        /// Radial nodes of the band rule (BAND_RADIAL · n_radial).
+        /// Radial nodes of the band rule (`physics::traction::band_radial_nodes`: 1.5 · n_radial).
         n_band: u32,
         _pad0: u32,
         _pad1: u32,

@@ -35,7 +35,7 @@ pub const WORKGROUP_SIZE: u32 = 64;
 /// length of one dispatch on slow adapters).
 pub const MAX_CHUNK: usize = 1 << 16;
 /// Largest quadrature rule the kernels take: 2·n_radial + 2·n_angle + 2·(n_angle/2) +
-/// 2·(n_angle/4) + 2·BAND_RADIAL·n_radial floats
+/// 2·(n_angle/4) + 2·(3/2)·n_radial floats
 /// (shaders/shared/bindings.wgsl, `MAX_RULE_NODES`).
 pub const MAX_RULE_NODES: usize = 1024;
 /// f32 tolerances of the root finder: |balance| ≤ FTOL_REL·scale, or a bracket of

@@ -144,8 +144,8 @@ pub struct Rule {
     /// rule, [`RayFan`]).
     pub quarter_angle_x: Vec<f64>,
     pub quarter_angle_w: Vec<f64>,
-    /// Gauss-Legendre on [0, 1] with [`BAND_RADIAL`] × `n_radial` nodes (the band rule's
-    /// radial panels).
+    /// Gauss-Legendre on [0, 1] with [`band_radial_nodes`] nodes (the band rule's radial
+    /// panels).
     pub band_radial_x: Vec<f64>,
     pub band_radial_w: Vec<f64>,
     /// [`BAND_WIDTH`]; 0 keeps the default fan everywhere ([`Rule::without_band`], CPU only:
@@ -159,7 +159,7 @@ impl Rule {
         let (angle_x, angle_w) = gauss_legendre_01(n_angle);
         let (half_angle_x, half_angle_w) = gauss_legendre_01((n_angle / 2).max(1));
         let (quarter_angle_x, quarter_angle_w) = gauss_legendre_01((n_angle / 4).max(1));
-        let (band_radial_x, band_radial_w) = gauss_legendre_01(BAND_RADIAL * n_radial);
+        let (band_radial_x, band_radial_w) = gauss_legendre_01(band_radial_nodes(n_radial));
         Rule {
             n_angle,
             n_radial,
@@ -411,13 +411,22 @@ pub const POLE_ZONE_MIN: f64 = 1e-4;
 /// Angular grading width of the inside rule, in units of sqrt(2(1 − |P|)).
 pub const ANGLE_WIDTH: f64 = 3.0;
 
-/// The band rule's radial nodes, as a multiple of the rule's `n_radial`.
-pub const BAND_RADIAL: usize = 2;
+/// The band rule's radial nodes: 1.5 × the rule's `n_radial` (36 for the default 24; 48
+/// measured no better, 24 misses 1e-5 on the rays that cross the core in a short chord).
+pub fn band_radial_nodes(n_radial: usize) -> usize {
+    (3 * n_radial).div_ceil(2)
+}
 
-/// Angular width [rad] of the core edge (see [`core_tangent`]) under which a pole state takes
+/// Angular width [rad] of the core edge (see [`core_tangents`]) under which a pole state takes
 /// the band rule. Measured (`examples/weak_band.rs`): above it the default fan is within
 /// 1.5e-6 of the capacity, below it the band rule is the more accurate of the two.
 pub const BAND_WIDTH: f64 = 0.4;
+
+/// Pole radius up to which an outside pole may take the band rule. Further out the disk's
+/// own tangent (where the default fan's sine map clusters its rays) and the core's come
+/// together and the default fan is within 2e-6 of the capacity (`examples/weak_band.rs`);
+/// the band rule there would double the cost of every such integral for nothing.
+pub const OUTSIDE_BAND_MAX: f64 = 1.05;
 
 /// Where rays from a pole outside the film's limiting-shear core graze that core.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -449,73 +458,111 @@ fn core_radius(lub: &Lubricant, s: &ContactState, v: f64) -> (f64, f64) {
     }
 }
 
-/// The core tangent on one side (`side` = ±1) of the direction from the pole (unit-disk
-/// coordinates (up, vp)) to the centre. The core's radius depends on the sliding speed, and
-/// that on the distance from the pole: at the tangent point, at distance
+/// The core tangents on both sides (side −1, side +1) of the direction from the pole
+/// (unit-disk coordinates (up, vp)) to the centre. The core's radius depends on the sliding
+/// speed, and that on the distance from the pole: at the tangent point, at distance
 /// L = sqrt(|P|² − r²), V = |ω| sp L, so r solves g(r) = r − r_c(V(r)) = 0. With the
-/// direction factor sp frozen, g increases strictly on [0, |P|] and its root is unique
-/// (Illinois, to 1e-13), so the tangent moves smoothly with the state (a node placement must:
-/// letting sp follow the root's own direction makes g non-monotone, and the root found then
-/// jumps between paths). Two passes: sp at the direction perpendicular to the centre line,
-/// then at the first pass's tangent.
-pub fn core_tangent(lub: &Lubricant, s: &ContactState, up: f64, vp: f64, side: f64) -> CoreTangent {
+/// direction factor sp frozen, g increases strictly on [0, |P|] and its root is unique, so
+/// the tangent moves smoothly with the state (a node placement must: letting sp follow the
+/// root's own direction makes g non-monotone, and the root found then jumps between paths).
+/// Two passes: sp perpendicular to the centre line (the same on both sides), Illinois to
+/// 1e-6; then, per side, sp at that tangent and [`TANGENT_SECANT_STEPS`] secant steps from
+/// the first root (a fixed count: smooth in the state, and converged far below what a node
+/// placement needs). Where the first pass's width exceeds `skip_above` (deep inside the
+/// core, where no ray grazes it sharply) both sides are reported without an edge and the
+/// second pass is skipped: the band rule never applies there (`RayFan::new` passes
+/// [`SKIP_FACTOR`] × its band width; the second pass moves the width by far less).
+pub fn core_tangents(
+    lub: &Lubricant,
+    s: &ContactState,
+    up: f64,
+    vp: f64,
+    skip_above: f64,
+) -> [CoreTangent; 2] {
     let pm = (up * up + vp * vp).sqrt();
+    let none = CoreTangent {
+        beta: 0.5 * PI,
+        width: f64::INFINITY,
+    };
+    if pm == 0.0 {
+        return [none; 2];
+    }
     let phi_far = (-vp).atan2(-up);
     let w = s.omega_spin.abs();
-    let sp_at = |beta: f64| {
-        let (sphi, cphi) = (phi_far + side * beta).sin_cos();
+    let sp_at = |phi: f64| {
+        let (sphi, cphi) = phi.sin_cos();
         (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt()
     };
     let speed = |sp: f64, r: f64| w * sp * (pm * pm - r * r).max(0.0).sqrt();
-    let root = |sp: f64| {
-        let g = |r: f64| r - core_radius(lub, s, speed(sp, r)).0;
-        let (mut lo, mut hi, mut glo, mut ghi) = (0.0, pm, g(0.0), pm);
-        if glo >= 0.0 {
-            return 0.0;
-        }
-        let mut last = 0;
-        for _ in 0..100 {
-            let r = (lo * ghi - hi * glo) / (ghi - glo);
-            let gr = g(r);
-            if gr < 0.0 {
-                (lo, glo) = (r, gr);
-                if last < 0 {
-                    ghi *= 0.5;
-                }
-                last = -1;
-            } else {
-                (hi, ghi) = (r, gr);
-                if last > 0 {
-                    glo *= 0.5;
-                }
-                last = 1;
+    let g = |sp: f64, r: f64| r - core_radius(lub, s, speed(sp, r)).0;
+    // Pass 1: Illinois on [0, |P|] (g(|P|) = |P| > 0).
+    let sp1 = sp_at(phi_far + 0.5 * PI);
+    let (mut lo, mut hi, mut glo, mut ghi) = (0.0, pm, g(sp1, 0.0), pm);
+    if glo >= 0.0 {
+        // No core: Newtonian everywhere at these speeds.
+        return [CoreTangent {
+            beta: 0.0,
+            width: f64::INFINITY,
+        }; 2];
+    }
+    let mut last = 0;
+    for _ in 0..100 {
+        let r = (lo * ghi - hi * glo) / (ghi - glo);
+        let gr = g(sp1, r);
+        if gr < 0.0 {
+            (lo, glo) = (r, gr);
+            if last < 0 {
+                ghi *= 0.5;
             }
-            if hi - lo <= 1e-13 || gr == 0.0 {
+            last = -1;
+        } else {
+            (hi, ghi) = (r, gr);
+            if last > 0 {
+                glo *= 0.5;
+            }
+            last = 1;
+        }
+        if hi - lo <= 1e-6 * pm || gr == 0.0 {
+            break;
+        }
+    }
+    let r1 = 0.5 * (lo + hi);
+    if r1 >= pm || core_radius(lub, s, speed(sp1, r1)).1 / (pm * pm - r1 * r1).sqrt() > skip_above {
+        return [none; 2];
+    }
+    let beta1 = (r1 / pm).min(1.0).asin();
+    [-1.0, 1.0].map(|side| {
+        // Pass 2: secant steps from r1 with sp at this side's first tangent.
+        let sp = sp_at(phi_far + side * beta1);
+        let (mut ra, mut ga) = (r1, g(sp, r1));
+        let mut rb = (r1 * (1.0 - 1e-3)).max(0.0);
+        let mut gb = g(sp, rb);
+        for _ in 0..TANGENT_SECANT_STEPS {
+            if gb == ga {
                 break;
             }
+            let rc = (rb - gb * (rb - ra) / (gb - ga)).clamp(0.0, pm);
+            (ra, ga) = (rb, gb);
+            rb = rc;
+            gb = g(sp, rb);
         }
-        0.5 * (lo + hi)
-    };
-    if pm == 0.0 {
-        return CoreTangent {
-            beta: 0.5 * PI,
-            width: f64::INFINITY,
-        };
-    }
-    let r1 = root(sp_at(0.5 * PI));
-    let sp = sp_at((r1 / pm).min(1.0).asin());
-    let r = root(sp);
-    if r >= pm {
-        return CoreTangent {
-            beta: 0.5 * PI,
-            width: f64::INFINITY,
-        };
-    }
-    CoreTangent {
-        beta: (r / pm).asin(),
-        width: core_radius(lub, s, speed(sp, r)).1 / (pm * pm - r * r).sqrt(),
-    }
+        let r = rb;
+        if r >= pm {
+            return none;
+        }
+        CoreTangent {
+            beta: (r / pm).asin(),
+            width: core_radius(lub, s, speed(sp, r)).1 / (pm * pm - r * r).sqrt(),
+        }
+    })
 }
+
+/// Secant steps of [`core_tangents`]' second pass.
+pub const TANGENT_SECANT_STEPS: usize = 3;
+
+/// [`core_tangents`] skips its second pass where the first pass's width exceeds this many
+/// band widths.
+pub const SKIP_FACTOR: f64 = 8.0;
 
 /// The angular nodes of a pole-centred rule: ray directions as offsets from the direction
 /// φ_c from the pole to the ellipse centre, with their weights, and which radial nodes the
@@ -534,7 +581,7 @@ pub fn core_tangent(lub: &Lubricant, s: &ContactState, up: f64, vp: f64, side: f
 ///   [0, β_c] as β = β_c sin(πt/2) (which removes the square root), and [β_c, β_end]
 ///   sinh-graded towards β_c at width w_β (β_end = π inside; δ outside, with the same sine
 ///   map at δ for the disk's own tangent). The rays that cross the core only in a short
-///   chord need [`BAND_RADIAL`]× the radial nodes.
+///   chord need 1.5× the radial nodes ([`band_radial_nodes`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RayFan {
     /// Ray offsets from φ_c [rad] and their angular weights.
@@ -547,7 +594,15 @@ impl RayFan {
     pub fn new(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64, inside: bool) -> RayFan {
         let pm = (up * up + vp * vp).sqrt();
         let end = if inside { PI } else { (1.0 / pm).min(1.0).asin() };
-        let tangents = [-1.0, 1.0].map(|side| core_tangent(lub, s, up, vp, side));
+        let no_edge = CoreTangent {
+            beta: 0.5 * PI,
+            width: f64::INFINITY,
+        };
+        let tangents = if inside || pm < OUTSIDE_BAND_MAX {
+            core_tangents(lub, s, up, vp, SKIP_FACTOR * rule.band_width)
+        } else {
+            [no_edge; 2]
+        };
         let band = tangents.iter().any(|c| c.width < rule.band_width && c.beta < end);
         let mut rays = Vec::with_capacity(rule.n_angle);
         if band {
