@@ -20,6 +20,10 @@
 //! - **far** (|P| ≥ [`FAR_POLE`], or no spin): the ellipse's own polar coordinates with
 //!   r = cos(πu/2); midpoint rule in ψ, Gauss-Legendre in u.
 //!
+//! The inside and outside rules take their ray directions from [`RayFan`]: the default fan,
+//! or, with the pole near the edge where rays graze the film's limiting-shear core, the band
+//! rule (angular panels at the core tangent, 1.5× the radial nodes).
+//!
 //! In every rule the radial nodes are graded (sinh map, [`EdgeMap`]) around the thin ring
 //! near the edge where the film turns from Newtonian to limiting shear: Roelands η is
 //! doubly exponential in p, so that ring is a near-step that a plain rule cannot resolve.

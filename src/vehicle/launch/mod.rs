@@ -412,9 +412,8 @@ enum Rerun {
 /// previous iteration of the step, or the previous step). On: the paper's three launches take
 /// 5.2 evaluations per solve instead of 15.7 (examples/evaluations.rs), with summaries within
 /// 1e-11 of the cold solves and the same statuses; tests/launch_paper.rs, launch_map.rs and
-/// validity.rs hold them as before. The map's lines stay cold (`cavity_map::WARM_LINES`):
-/// chained along the torque axis a warm start can pick another of several roots inside the
-/// traction quadrature's weak band (0.85 < |P| < 1), 6 of 2,000 map points.
+/// validity.rs hold them as before. The map's lines are chained as well
+/// (`cavity_map::WARM_LINES`) since the traction quadrature's weak band was closed.
 const WARM_STARTS: bool = true;
 
 /// Iterate the steps of the cases `which` to convergence: map cases on their map, exact cases
