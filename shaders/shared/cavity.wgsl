@@ -99,8 +99,9 @@ fn contact_state(d: DesignGpu, ctx: SolveCtx, su: SetupGpu, kin: Kin) -> Tractio
     return st;
 }
 
-// which = 0: input contact at slip s; 1: output contact at slip s.
-fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
+// The contact state (kinematics and film, no integral) of contact `which` (0: input,
+// 1: output) at slip s.
+fn contact_state_at(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> TractionState {
     var kin: Kin;
     var su: SetupGpu;
     if (which == 0u) {
@@ -110,8 +111,13 @@ fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
         su = ctx.s;
         kin = output_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_r, s);
     }
+    return contact_state(d, ctx, su, kin);
+}
+
+// which = 0: input contact at slip s; 1: output contact at slip s.
+fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
     var ev: Eval;
-    ev.st = contact_state(d, ctx, su, kin);
+    ev.st = contact_state_at(d, ctx, which, s);
     ev.tr = traction(d, ev.st);
     return ev;
 }
@@ -653,16 +659,7 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
             s = q.x;
             let w = (s - a) / (b - a);
             let tr = tr_prev + w * (ev.tr - tr_prev);
-            var kin: Kin;
-            var su: SetupGpu;
-            if (which == 0u) {
-                su = ctx.e;
-                kin = input_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_e, s);
-            } else {
-                su = ctx.s;
-                kin = output_contact(su.height, su.zx, su.phi, ctx.r_r, ctx.h, ctx.r, ctx.omega_r, s);
-            }
-            ev.st = contact_state(d, ctx, su, kin);
+            ev.st = contact_state_at(d, ctx, which, s);
             ev.tr = tr;
         }
         if (which == 0u) {
