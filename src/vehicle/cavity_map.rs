@@ -415,8 +415,15 @@ impl CavityMap {
                 break;
             }
             // Every line of a round has `k` probes, in rising torque: one warm-started chain
-            // per line.
-            let res = solve_lines(solver, &designs, &jobs, k)?;
+            // per line from round 1 on.
+            // Round 0's probes span the whole torque range (a factor 1/FLOOR in k steps): too
+            // far apart for a chain's extrapolated guess, which took 14.9 evaluations per `ok`
+            // probe there against a cold solve's 12; later rounds' probes sit closer.
+            let res = if round == 0 {
+                solver.solve(&designs, &jobs)?
+            } else {
+                solve_lines(solver, &designs, &jobs, k)?
+            };
             let mut at = 0;
             for (m, l, ts) in probes {
                 evaluations[m] += res[at..at + ts.len()]
