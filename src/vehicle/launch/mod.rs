@@ -328,11 +328,7 @@ impl CaseRun {
             // has nothing to give at its speed: coast with the clutch open. A motor asked for
             // more than its limit regenerates at it, the brakes taking the rest.
             let cap = regen_avail(case, self.plan.limits, case.placement, rec.motor_speed);
-            if rec.cavity_status != crate::physics::Status::Ok
-                || -rec.cr > crate::physics::validity::MASSIVE_SLIP
-                || rec.motor_torque >= 0.0
-                || cap <= 0.0
-            {
+            if !cavity_carries_regen(rec) || rec.motor_torque >= 0.0 || cap <= 0.0 {
                 return Some(Rerun::Coast);
             }
             return (rec.motor_torque < -cap * (1.0 + 1e-12)).then_some(Rerun::Solve(Mode::RegenLimited));
@@ -358,10 +354,7 @@ impl CaseRun {
     /// cavity cannot carry it (or only in massive slip) coasts instead.
     fn close_rerun(&mut self, case: &LaunchCase, tol: f64) -> StepRecord {
         let rec = self.close(case, tol);
-        if self.plan.phase == Phase::Regen
-            && (rec.cavity_status != crate::physics::Status::Ok
-                || -rec.cr > crate::physics::validity::MASSIVE_SLIP)
-        {
+        if self.plan.phase == Phase::Regen && !cavity_carries_regen(&rec) {
             coast(case, &self.fixed, &mut self.plan, self.w_eng_prev);
             return self.close(case, tol);
         }
@@ -712,4 +705,11 @@ pub fn step_halving(
         .map(|(a, b)| compare_halving(&a.summary, &b.summary))
         .collect();
     Ok((out, reports))
+}
+
+/// Whether a regeneration step's cavity carries the reversed demand: `ok`, and not in massive
+/// slip (past the isothermal film model's soft limit, docs/validity.md). Where it does not,
+/// the step coasts with the clutch open.
+fn cavity_carries_regen(rec: &StepRecord) -> bool {
+    rec.cavity_status == crate::physics::Status::Ok && -rec.cr <= crate::physics::validity::MASSIVE_SLIP
 }

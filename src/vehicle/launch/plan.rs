@@ -259,25 +259,27 @@ fn battery_capped(t: f64, cap: f64, w: f64) -> f64 {
     }
 }
 
-/// The motor's available torque at shaft speed `w` where it sits at `p` (within what the
-/// battery lets it draw, `lim.assist`), else 0.
-pub(super) fn motor_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
+/// The motor's torque limit at shaft speed `w` where it sits at `p`, within the battery
+/// power `cap` [W] (what it may draw driving, or take regenerating), else 0.
+fn placed_motor_torque(case: &LaunchCase, p: Placement, w: f64, cap: f64) -> f64 {
     if case.placement == p {
-        battery_capped(case.vehicle.motor.available_torque(w), lim.assist, w)
+        battery_capped(case.vehicle.motor.available_torque(w), cap, w)
     } else {
         0.0
     }
+}
+
+/// The motor's available torque at shaft speed `w` where it sits at `p` (within what the
+/// battery lets it draw, `lim.assist`), else 0.
+pub(super) fn motor_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
+    placed_motor_torque(case, p, w, lim.assist)
 }
 
 /// The largest braking torque [N·m, ≥ 0] the motor can regenerate at shaft speed `w` where it
 /// sits at `p` (its torque limit, the same as driving, within what the battery can take,
 /// `lim.regen`), else 0.
 pub(super) fn regen_avail(case: &LaunchCase, lim: PowerLimits, p: Placement, w: f64) -> f64 {
-    if case.placement == p {
-        battery_capped(case.vehicle.motor.available_torque(w), lim.regen, w)
-    } else {
-        0.0
-    }
+    placed_motor_torque(case, p, w, lim.regen)
 }
 
 /// Set the wheel side of the step (speeds from `p.v`, and in `Demand` mode the demand down
