@@ -241,9 +241,16 @@ struct GpuFigures {
     integral_rel_error: Option<f64>,
     integrals: Option<f64>,
     solves: Option<f64>,
+    /// Mean traction evaluations per solve over the GPU's timed points, and the CPU's over
+    /// the same points (f32 tolerances are met sooner).
+    evaluations_per_solve: Option<f64>,
+    cpu_evaluations_same_points: Option<f64>,
     roofline_rate: Option<f64>,
     roofline_fraction: Option<f64>,
 }
+
+/// Cavity solves the GPU figure times (one batch).
+const GPU_SOLVE_POINTS: usize = 2048;
 
 fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<GpuFigures> {
     let ctx = match GpuContext::new() {
@@ -284,11 +291,13 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
     g.integrals = Some(integrals);
 
     let solver = Solver::gpu(ctx).context("GPU solver")?;
-    let gjobs = bench_jobs(2048);
+    let gjobs = bench_jobs(GPU_SOLVE_POINTS);
     std::hint::black_box(solver.solve(designs, &gjobs[..64])?);
     let t = Instant::now();
-    std::hint::black_box(solver.solve(designs, &gjobs)?);
+    let rows = std::hint::black_box(solver.solve(designs, &gjobs)?);
     g.solves = Some(rate(gjobs.len(), t.elapsed().as_secs_f64()));
+    g.evaluations_per_solve = Some(tcvt::batch::evaluations_per_solve(&rows));
+    g.cpu_evaluations_same_points = Some(tcvt::batch::mean_evaluations(designs, &gjobs, cfg));
 
     if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
         let (dev, q) = (&gs.ctx.device, &gs.ctx.queue);
@@ -355,6 +364,8 @@ impl Report {
             "cpu1_solves_per_s": c.solves_1,
             "cpu_all_solves_per_s": c.solves_all,
             "gpu_solves_per_s": g.solves,
+            "gpu_evaluations_per_solve": g.evaluations_per_solve,
+            "cpu_evaluations_per_solve_on_gpu_points": g.cpu_evaluations_same_points,
             "evaluations_per_solve": c.evaluations_per_solve,
             "launch_exact_evaluations_per_solve": lexact.cavity_evaluations as f64 / lexact.cavity_solves.max(1) as f64,
             "gpu_over_cpu_all_integrals": ratio(g.integrals, Some(c.integrals_all)),
@@ -419,6 +430,13 @@ impl Report {
             "-".into(),
         );
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
+        println!(
+            "traction evaluations per solve: cpu {:.2} (its 32 timed points); on the gpu's {} points gpu {} cpu {}",
+            c.evaluations_per_solve,
+            GPU_SOLVE_POINTS,
+            fmt(g.evaluations_per_solve),
+            fmt(g.cpu_evaluations_same_points)
+        );
         println!(
             "ratios: gpu/cpu_all integrals {}  solves {};  cpu_all/cpu1 solves {}",
             fmt(ratio(g.integrals, cpua_i)),
