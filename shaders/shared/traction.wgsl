@@ -268,30 +268,37 @@ fn core_tangents(d: DesignGpu, s: TractionState, up: f32, vp: f32, skip_above: f
     if (glo >= 0.0) {
         return vec4<f32>(0.0, NO_EDGE, 0.0, NO_EDGE);
     }
+    // Anderson-Björck to |g| ≤ 1e-6 |P| (physics::cavity::anderson_bjorck, as the CPU).
     var last = 0;
+    var r1 = 0.5 * pm;
     for (var it = 0; it < 100; it++) {
-        let r = (lo * ghi - hi * glo) / (ghi - glo);
-        let g = core_g(d, s, pm, sp1, r);
-        if (g < 0.0) {
-            lo = r;
-            glo = g;
-            if (last < 0) {
-                ghi *= 0.5;
-            }
-            last = -1;
-        } else {
-            hi = r;
-            ghi = g;
-            if (last > 0) {
-                glo *= 0.5;
-            }
-            last = 1;
+        var r = (lo * ghi - hi * glo) / (ghi - glo);
+        if (!(r > lo && r < hi)) {
+            r = 0.5 * (lo + hi);
         }
-        if (hi - lo <= 1e-6 * pm || g == 0.0) {
+        let g = core_g(d, s, pm, sp1, r);
+        r1 = r;
+        if (abs(g) <= 1e-6 * pm || hi - lo <= 1.2e-7 * (1.0 + r)) {
             break;
         }
+        if (g < 0.0) {
+            if (last < 0) {
+                let m = 1.0 - g / glo;
+                ghi *= select(0.5, m, m > 0.0);
+            }
+            lo = r;
+            glo = g;
+            last = -1;
+        } else {
+            if (last > 0) {
+                let m = 1.0 - g / ghi;
+                glo *= select(0.5, m, m > 0.0);
+            }
+            hi = r;
+            ghi = g;
+            last = 1;
+        }
     }
-    let r1 = 0.5 * (lo + hi);
     if (r1 >= pm || core_radius(d, s, tangent_speed(s, pm, sp1, r1)).y / sqrt(pm * pm - r1 * r1) > skip_above) {
         return none;
     }

@@ -308,8 +308,9 @@ impl ContactSetup {
 }
 
 /// Bracketed root of a monotone-increasing `f` on [lo, hi] by Anderson-Björck;
-/// `f_lo < 0 < f_hi` must hold. Returns (root, f(root), iterations, converged).
-fn anderson_bjorck(
+/// `f_lo < 0 < f_hi` must hold. Returns (root, f(root), iterations, converged). Also the
+/// first pass of the traction quadrature's core tangent (`traction::core_tangents`).
+pub(super) fn anderson_bjorck(
     mut f: impl FnMut(f64) -> f64,
     (mut lo, mut f_lo): (f64, f64),
     (mut hi, mut f_hi): (f64, f64),

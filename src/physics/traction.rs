@@ -390,7 +390,7 @@ fn add_ray(
 ) {
     let (a, b) = (s.a, s.b);
     let sg = s.omega_spin.signum();
-    let sp = (b * b * sphi * sphi + a * a * cphi * cphi).sqrt();
+    let sp = ray_scale(s, sphi, cphi);
     let dx = -b * sphi / sp * sg;
     let dy = a * cphi / sp * sg;
     acc.fx += wphi * dx * sums.0;
@@ -443,6 +443,21 @@ pub struct CoreTangent {
     pub width: f64,
 }
 
+impl CoreTangent {
+    /// No ray grazes a core edge (the pole inside the core, or not looked for).
+    pub const NONE: CoreTangent = CoreTangent {
+        beta: 0.5 * PI,
+        width: f64::INFINITY,
+    };
+}
+
+/// sqrt(b² sin²φ + a² cos²φ): the physical length of a unit-disk step in direction φ, the
+/// factor that turns |ω_spin|·ρ into a ray's sliding speed.
+#[inline]
+fn ray_scale(s: &ContactState, sphi: f64, cphi: f64) -> f64 {
+    (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt()
+}
+
 /// Radius r_c(V) of the limiting-shear core seen at sliding speed `v`: the Hertz ring where
 /// x = η|V|/(τ_L H) = 1 ([`newtonian_transition`]), and the radial width of the transition.
 /// 0 when the film is Newtonian at the peak pressure, 1 when it limits even at p = 0.
@@ -469,8 +484,8 @@ fn core_radius(lub: &Lubricant, s: &ContactState, v: f64) -> (f64, f64) {
 /// direction factor sp frozen, g increases strictly on [0, |P|] and its root is unique, so
 /// the tangent moves smoothly with the state (a node placement must: letting sp follow the
 /// root's own direction makes g non-monotone, and the root found then jumps between paths).
-/// Two passes: sp perpendicular to the centre line (the same on both sides), Illinois to
-/// 1e-6; then, per side, sp at that tangent and [`TANGENT_SECANT_STEPS`] secant steps from
+/// Two passes: sp perpendicular to the centre line (the same on both sides), the cavity
+/// solver's Anderson-Björck to |g| ≤ 1e-6 |P| (g' ≥ 1, so r within that); then, per side, sp at that tangent and [`TANGENT_SECANT_STEPS`] secant steps from
 /// the first root (a fixed count: smooth in the state, and converged far below what a node
 /// placement needs). Where the first pass's width exceeds `skip_above` (deep inside the
 /// core, where no ray grazes it sharply) both sides are reported without an edge and the
@@ -484,55 +499,30 @@ pub fn core_tangents(
     skip_above: f64,
 ) -> [CoreTangent; 2] {
     let pm = (up * up + vp * vp).sqrt();
-    let none = CoreTangent {
-        beta: 0.5 * PI,
-        width: f64::INFINITY,
-    };
     if pm == 0.0 {
-        return [none; 2];
+        return [CoreTangent::NONE; 2];
     }
     let phi_far = (-vp).atan2(-up);
     let w = s.omega_spin.abs();
     let sp_at = |phi: f64| {
         let (sphi, cphi) = phi.sin_cos();
-        (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt()
+        ray_scale(s, sphi, cphi)
     };
     let speed = |sp: f64, r: f64| w * sp * (pm * pm - r * r).max(0.0).sqrt();
     let g = |sp: f64, r: f64| r - core_radius(lub, s, speed(sp, r)).0;
-    // Pass 1: Illinois on [0, |P|] (g(|P|) = |P| > 0).
+    // Pass 1 on [0, |P|] (g(|P|) = |P| > 0).
     let sp1 = sp_at(phi_far + 0.5 * PI);
-    let (mut lo, mut hi, mut glo, mut ghi) = (0.0, pm, g(sp1, 0.0), pm);
-    if glo >= 0.0 {
+    let g0 = g(sp1, 0.0);
+    if g0 >= 0.0 {
         // No core: Newtonian everywhere at these speeds.
         return [CoreTangent {
             beta: 0.0,
             width: f64::INFINITY,
         }; 2];
     }
-    let mut last = 0;
-    for _ in 0..100 {
-        let r = (lo * ghi - hi * glo) / (ghi - glo);
-        let gr = g(sp1, r);
-        if gr < 0.0 {
-            (lo, glo) = (r, gr);
-            if last < 0 {
-                ghi *= 0.5;
-            }
-            last = -1;
-        } else {
-            (hi, ghi) = (r, gr);
-            if last > 0 {
-                glo *= 0.5;
-            }
-            last = 1;
-        }
-        if hi - lo <= 1e-6 * pm || gr == 0.0 {
-            break;
-        }
-    }
-    let r1 = 0.5 * (lo + hi);
+    let (r1, ..) = super::cavity::anderson_bjorck(|r| g(sp1, r), (0.0, g0), (pm, pm), 1e-6 * pm, 100);
     if r1 >= pm || core_radius(lub, s, speed(sp1, r1)).1 / (pm * pm - r1 * r1).sqrt() > skip_above {
-        return [none; 2];
+        return [CoreTangent::NONE; 2];
     }
     let beta1 = (r1 / pm).min(1.0).asin();
     [-1.0, 1.0].map(|side| {
@@ -552,7 +542,7 @@ pub fn core_tangents(
         }
         let r = rb;
         if r >= pm {
-            return none;
+            return CoreTangent::NONE;
         }
         CoreTangent {
             beta: (r / pm).asin(),
@@ -598,14 +588,10 @@ impl RayFan {
     pub fn new(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64, inside: bool) -> RayFan {
         let pm = (up * up + vp * vp).sqrt();
         let end = if inside { PI } else { (1.0 / pm).min(1.0).asin() };
-        let no_edge = CoreTangent {
-            beta: 0.5 * PI,
-            width: f64::INFINITY,
-        };
         let tangents = if inside || pm < OUTSIDE_BAND_MAX {
             core_tangents(lub, s, up, vp, SKIP_FACTOR * rule.band_width)
         } else {
-            [no_edge; 2]
+            [CoreTangent::NONE; 2]
         };
         let band = tangents.iter().any(|c| c.width < rule.band_width && c.beta < end);
         let mut rays = Vec::with_capacity(rule.n_angle);
@@ -667,7 +653,7 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
         let sq = (pd * pd + one_m_p2).sqrt();
         // ρ_max = −pd + sq without cancellation.
         let rho_max = if pd > 0.0 { one_m_p2 / (pd + sq) } else { sq - pd };
-        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+        let sp = ray_scale(s, sphi, cphi);
         let speed_per_rho = speed_scale * sp;
         // Panel A: the Newtonian zone around the pole, ρ ∈ [0, ρ_a], when it matters.
         let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
@@ -721,7 +707,7 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
         let so = pm * off.sin();
         let half = ((1.0 - so) * (1.0 + so)).max(0.0).sqrt();
         let mid = pm * off.cos();
-        let sp = (s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi).sqrt();
+        let sp = ray_scale(s, sphi, cphi);
         let speed_per_rho = speed_scale * sp;
         // The chord ρ = mid − half cos ϑ, ϑ ∈ [0, π], in two halves each starting at its
         // edge: ϑ = (π/2) u (near end) and ϑ = π − (π/2) u (far end); sqrt(1 − r²) = half sin ϑ.
