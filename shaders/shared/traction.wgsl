@@ -112,11 +112,17 @@ fn spin_pole_radius(s: TractionState) -> f32 {
     return num / w;
 }
 
+// sqrt(b² sin²φ + a² cos²φ): a unit-disk step's physical length in direction φ
+// (physics::traction::ray_scale).
+fn ray_scale(s: TractionState, sphi: f32, cphi: f32) -> f32 {
+    return sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
+}
+
 fn add_ray(acc: vec3<f32>, s: TractionState, up: f32, vp: f32, cphi: f32, sphi: f32, wphi: f32, s0: f32, s1: f32) -> vec3<f32> {
     let a = s.a;
     let b = s.b;
     let sg = select(-1.0, 1.0, s.omega_spin >= 0.0);
-    let sp = sqrt(b * b * sphi * sphi + a * a * cphi * cphi);
+    let sp = ray_scale(s, sphi, cphi);
     let dx = -b * sphi / sp * sg;
     let dy = a * cphi / sp * sg;
     let lever0 = a * a * up * cphi + b * b * vp * sphi;
@@ -211,9 +217,7 @@ fn core_radius(d: DesignGpu, s: TractionState, v: f32) -> vec2<f32> {
 
 fn ray_sp_at(s: TractionState, phi_far: f32, side: f32, beta: f32) -> f32 {
     let phi = phi_far + side * beta;
-    let sphi = sin(phi);
-    let cphi = cos(phi);
-    return sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
+    return ray_scale(s, sin(phi), cos(phi));
 }
 
 fn tangent_speed(s: TractionState, pm: f32, sp: f32, r: f32) -> f32 {
@@ -400,55 +404,53 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
     let phi_c = atan2(-vp, -up);
     // The pole-zone panel is switched on per state (physics::traction, `zone_on`).
     let zone_on = pole_zone_radius(d, s, p_pole, speed_scale * min(s.a, s.b)) > POLE_ZONE_MIN;
-    {
-        for (var k = 0u; k < fan.n_rays; k++) {
-            let ray = fan_ray(fan, k);
-            let phi = phi_c + ray.x;
-            let wphi = ray.y;
-            let sphi = sin(phi);
-            let cphi = cos(phi);
-            let pd = up * cphi + vp * sphi;
-            let sq = sqrt(pd * pd + one_m_p2);
-            var rho_max = sq - pd;
-            if (pd > 0.0) {
-                rho_max = one_m_p2 / (pd + sq);
-            }
-            let sp = sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
-            let speed_per_rho = speed_scale * sp;
-            // Panel A: the Newtonian zone around the pole.
-            let rho_zone = pole_zone_radius(d, s, p_pole, speed_per_rho);
-            var s0 = 0.0;
-            var s1 = 0.0;
-            var u_len = 1.0;
-            if (zone_on) {
-                // A smooth min(8 ρ_zone, ρ_max / 2).
-                let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
-                u_len = sqrt(1.0 - rho_a / rho_max);
-                for (var i = 0u; i < nr; i++) {
-                    let rho = rho_a * ray_radial_x(fan.band, i);
-                    let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
-                    let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-                    let f = ray_radial_w(fan.band, i) * rho_a * rho * tau;
-                    s0 += f;
-                    s1 += f * rho;
-                }
-            }
-            // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
-            let edge = edge_on(d, s, sqrt(2.0 * sq * rho_max), speed_per_rho * rho_max, u_len);
+    for (var k = 0u; k < fan.n_rays; k++) {
+        let ray = fan_ray(fan, k);
+        let phi = phi_c + ray.x;
+        let wphi = ray.y;
+        let sphi = sin(phi);
+        let cphi = cos(phi);
+        let pd = up * cphi + vp * sphi;
+        let sq = sqrt(pd * pd + one_m_p2);
+        var rho_max = sq - pd;
+        if (pd > 0.0) {
+            rho_max = one_m_p2 / (pd + sq);
+        }
+        let sp = ray_scale(s, sphi, cphi);
+        let speed_per_rho = speed_scale * sp;
+        // Panel A: the Newtonian zone around the pole.
+        let rho_zone = pole_zone_radius(d, s, p_pole, speed_per_rho);
+        var s0 = 0.0;
+        var s1 = 0.0;
+        var u_len = 1.0;
+        if (zone_on) {
+            // A smooth min(8 ρ_zone, ρ_max / 2).
+            let rho_a = 1.0 / (1.0 / (8.0 * rho_zone) + 2.0 / rho_max);
+            u_len = sqrt(1.0 - rho_a / rho_max);
             for (var i = 0u; i < nr; i++) {
-                let un = edge_map(edge, ray_radial_x(fan.band, i));
-                let u = un.x * u_len;
-                let du = un.y * u_len;
-                let rho = rho_max * (1.0 - u * u);
-                let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
-                let wd = ray_radial_w(fan.band, i) * du * 2.0 * rho_max * u;
+                let rho = rho_a * ray_radial_x(fan.band, i);
+                let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
                 let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-                let f = wd * rho * tau;
+                let f = ray_radial_w(fan.band, i) * rho_a * rho * tau;
                 s0 += f;
                 s1 += f * rho;
             }
-            acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
         }
+        // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
+        let edge = edge_on(d, s, sqrt(2.0 * sq * rho_max), speed_per_rho * rho_max, u_len);
+        for (var i = 0u; i < nr; i++) {
+            let un = edge_map(edge, ray_radial_x(fan.band, i));
+            let u = un.x * u_len;
+            let du = un.y * u_len;
+            let rho = rho_max * (1.0 - u * u);
+            let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
+            let wd = ray_radial_w(fan.band, i) * du * 2.0 * rho_max * u;
+            let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
+            let f = wd * rho * tau;
+            s0 += f;
+            s1 += f * rho;
+        }
+        acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
     }
     return acc;
 }
@@ -470,7 +472,7 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
         let so = pm * sin(off);
         let half_len = sqrt(max((1.0 - so) * (1.0 + so), 0.0));
         let mid = pm * cos(off);
-        let sp = sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
+        let sp = ray_scale(s, sphi, cphi);
         let speed_per_rho = speed_scale * sp;
         var s0 = 0.0;
         var s1 = 0.0;
