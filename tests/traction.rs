@@ -3,8 +3,8 @@
 
 use tcvt::design::Lubricant;
 use tcvt::physics::traction::{
-    classify, relative_error, traction, traction_capacity, traction_reference, traction_tensor_rule,
-    with_pole_at, ContactState, Rule, RuleKind, Traction,
+    classify, relative_error, traction, traction_capacity, traction_rate, traction_reference,
+    traction_tensor_rule, with_pole_at, ContactState, Rule, RuleKind, StateRate, Traction,
 };
 
 /// Error relative to the traction capacity ∫τ_L dA (forces) and capacity·max(a, b) (moment).
@@ -142,4 +142,86 @@ fn weak_band_within_1e5_of_an_independent_reference() {
     );
     assert!(old > 1e-4, "default fan at |P| = 0.99: {old:.3e}");
     eprintln!("weak band: worst {worst:.2e}, references within {worst_ref:.2e}, band rule on {band}/{n}");
+}
+
+/// The state `t` along `rate` from `s` (the film follows exp(t·d ln H)).
+fn along(s: &ContactState, r: &StateRate, t: f64) -> ContactState {
+    ContactState {
+        v_slip: s.v_slip + t * r.v_slip,
+        v_side: s.v_side + t * r.v_side,
+        omega_spin: s.omega_spin + t * r.omega_spin,
+        film: s.film * (t * r.ln_film).exp(),
+        ..*s
+    }
+}
+
+/// The slip rate of Eq. 17 (the Newton search's slope) against central differences of the
+/// integral itself, in every rule (pole inside, at the edge, outside, far) and along each
+/// part of a state's rate alone (so that a wrong term cannot hide behind another): within
+/// 2e-3 of the rate's own size. The rule's nodes move with the state and the rate leaves
+/// that motion out; measured up to 6e-4 (2026-12-21), mostly ~1e-5.
+#[test]
+fn slip_rate_matches_finite_differences_of_the_integral() {
+    let lub = Lubricant::table3();
+    let rule = Rule::default();
+    let rates = [
+        StateRate {
+            v_slip: 0.1,
+            ..Default::default()
+        },
+        StateRate {
+            v_side: 0.1,
+            ..Default::default()
+        },
+        StateRate {
+            omega_spin: 30.0,
+            ..Default::default()
+        },
+        StateRate {
+            ln_film: 1.0,
+            ..Default::default()
+        },
+        StateRate {
+            v_slip: 0.05,
+            v_side: -0.02,
+            omega_spin: 10.0,
+            ln_film: 0.3,
+        },
+    ];
+    let mut worst = (0.0f64, String::new());
+    let mut kinds = std::collections::HashSet::new();
+    for s in states(&[0.0, 0.5, 0.9, 0.99, 1.02, 1.5, 2.5, 20.0]) {
+        kinds.insert(format!("{:?}", classify(&s).0));
+        for r in &rates {
+            let (t, d) = traction_rate(&lub, &s, r, &rule);
+            assert_eq!(
+                t,
+                traction(&lub, &s, &rule),
+                "the rate path's traction is the plain one"
+            );
+            let h = 1e-4;
+            let (p, m) = (
+                traction(&lub, &along(&s, r, h), &rule),
+                traction(&lub, &along(&s, r, -h), &rule),
+            );
+            let fd = Traction {
+                fx: (p.fx - m.fx) / (2.0 * h),
+                fy: (p.fy - m.fy) / (2.0 * h),
+                mz: (p.mz - m.mz) / (2.0 * h),
+            };
+            let lever = s.a.max(s.b);
+            let size = fd.fx.abs() + fd.fy.abs() + fd.mz.abs() / lever;
+            let e = ((d.fx - fd.fx).abs() + (d.fy - fd.fy).abs() + (d.mz - fd.mz).abs() / lever) / size;
+            assert!(
+                size > 1e-6 * traction_capacity(&lub, &s),
+                "a rate with no effect tests nothing"
+            );
+            if e > worst.0 {
+                worst = (e, format!("{s:?} along {r:?}: {d:?} vs {fd:?}"));
+            }
+        }
+    }
+    assert_eq!(kinds.len(), 3, "inside, outside and far rules: {kinds:?}");
+    eprintln!("worst slip-rate error against finite differences {:.2e}", worst.0);
+    assert!(worst.0 <= 2e-3, "{:.2e}: {}", worst.0, worst.1);
 }

@@ -9,10 +9,11 @@ use rand_chacha::ChaCha8Rng;
 use tcvt::design::Lubricant;
 use tcvt::physics::simd_math::on_slices::Func;
 use tcvt::physics::traction::{
-    classify, relative_error, traction, traction_scalar, with_pole_at, ContactState, Rule, RuleKind,
+    classify, relative_error, traction, traction_rate_scalar, traction_scalar, with_pole_at, ContactState,
+    Rule, RuleKind, StateRate, Traction,
 };
 use tcvt::physics::traction_simd::{
-    calls_on_this_thread, dispatch_level, elementary_at, traction_at, Level, PATH_ENV,
+    calls_on_this_thread, dispatch_level, elementary_at, traction_at, traction_rate_at, Level, PATH_ENV,
 };
 
 /// The level this CPU should get, by our own feature check.
@@ -64,14 +65,42 @@ fn available_levels() -> Vec<Level> {
     Level::ALL.into_iter().filter(|l| l.available()).collect()
 }
 
-/// Worst SIMD-vs-scalar error (relative to capacity) over `states` at every available level.
+/// A slip rate that moves every part of the state (the cavity's balances move them all).
+fn some_rate(s: &ContactState) -> StateRate {
+    StateRate {
+        v_slip: 0.7 * s.omega_spin.abs() * s.b,
+        v_side: -0.4 * s.omega_spin.abs() * s.a,
+        omega_spin: 0.3 * s.omega_spin,
+        ln_film: -0.5,
+    }
+}
+
+/// The error of a rate against the scalar one, relative to the scalar rate's size (forces,
+/// and the moment over max(a, b)).
+fn rate_error(d: &Traction, r: &Traction, s: &ContactState) -> f64 {
+    let lever = s.a.max(s.b);
+    let size = (r.fx.abs() + r.fy.abs() + r.mz.abs() / lever).max(f64::MIN_POSITIVE);
+    ((d.fx - r.fx).abs() + (d.fy - r.fy).abs() + (d.mz - r.mz).abs() / lever) / size
+}
+
+/// Worst SIMD-vs-scalar error over `states` at every available level: the integral relative
+/// to capacity, and its slip rate (`traction_rate_at` along [`some_rate`]) relative to the
+/// rate's size.
 fn worst_agreement(lub: &Lubricant, states: &[ContactState], rule: &Rule) -> (f64, Level, usize) {
     let mut worst = (0.0f64, Level::Portable, 0);
     for level in available_levels() {
         for (i, s) in states.iter().enumerate() {
             let r = traction_scalar(lub, s, rule);
             let t = traction_at(level, lub, s, rule).unwrap();
-            let e = relative_error(lub, &t, &r, s);
+            let rate = some_rate(s);
+            let (tr, dr) = traction_rate_scalar(lub, s, &rate, rule);
+            let (tl, dl) = traction_rate_at(level, lub, s, &rate, rule).unwrap();
+            assert_eq!(
+                (tr, tl),
+                (r, t),
+                "{level:?} state {i}: the rate paths change the integral"
+            );
+            let e = relative_error(lub, &t, &r, s).max(rate_error(&dl, &dr, s));
             assert!(e.is_finite(), "{level:?} state {i}: {t:?} vs {r:?}");
             if e > worst.0 {
                 worst = (e, level, i);

@@ -25,6 +25,9 @@ pub fn pressure_viscosity_coefficient(l: &Lubricant) -> f64 {
     l.z1 / l.cp * (l.eta0 / l.eta_inf).ln()
 }
 
+/// The exponent of the mean speed in Eq. 20's film thickness (H ∝ |V_f|^0.67).
+pub const FILM_SPEED_EXPONENT: f64 = 0.67;
+
 /// Eq. 20: Hamrock-Dowson central film thickness H_c [m] for hard EHL.
 /// `vf` = mean of the two surface speeds [m/s], `rx` rolling-direction equivalent radius [m],
 /// `q` normal load [N], `e_prime` Eq. 21's modulus [Pa], `k` = D_y/D_x ≥ 1.
@@ -32,7 +35,7 @@ pub fn film_thickness(l: &Lubricant, vf: f64, rx: f64, q: f64, e_prime: f64, k: 
     let u = vf.abs() * l.eta0 / (e_prime * rx);
     let g = e_prime * pressure_viscosity_coefficient(l);
     let w = q / (e_prime * rx * rx);
-    2.69 * rx * u.powf(0.67) * g.powf(0.53) * w.powf(-0.067) * (1.0 - 0.61 * (-0.73 * k).exp())
+    2.69 * rx * u.powf(FILM_SPEED_EXPONENT) * g.powf(0.53) * w.powf(-0.067) * (1.0 - 0.61 * (-0.73 * k).exp())
 }
 
 /// The shear stress magnitude of Eq. 17's integrand, τ = τ_L (1 − exp(−η|V|/(τ_L H)))
@@ -79,16 +82,26 @@ impl Rheology {
     /// τ = τ_L (1 − exp(−η|V|/(τ_L H))), as [`shear_stress`], with `inv_h` = 1/H.
     #[inline]
     pub fn shear_stress(&self, p: f64, v: f64, inv_h: f64) -> f64 {
+        self.shear_stress_rate(p, v, inv_h).0
+    }
+
+    /// τ and g = ∂τ/∂ln|V| = τ_L x e^(−x) (= −∂τ/∂ln H), x = η|V|/(τ_L H): the shear
+    /// stress and its rate for [`crate::physics::traction::traction_rate`]. g comes from the
+    /// same expm1 as τ (e^(−x) = 1 + expm1(−x)), and is 0 where τ is saturated.
+    #[inline]
+    pub fn shear_stress_rate(&self, p: f64, v: f64, inv_h: f64) -> (f64, f64) {
         let tau_l = self.tau_l0 + self.zeta * p;
         if v <= 0.0 || tau_l <= 0.0 {
-            return 0.0;
+            return (0.0, 0.0);
         }
         let ln_x =
             self.ln_eta_inf + (1.0 + p * self.inv_cp).powf(self.z1) * self.big_l + (v * inv_h / tau_l).ln();
         if ln_x > 4.0 {
-            tau_l
+            (tau_l, 0.0)
         } else {
-            -tau_l * (-ln_x.exp()).exp_m1()
+            let x = ln_x.exp();
+            let em = (-x).exp_m1();
+            (-tau_l * em, tau_l * x * (1.0 + em))
         }
     }
 }

@@ -84,11 +84,35 @@ pub struct Traction {
 }
 
 impl Traction {
+    /// Every component times `k`.
+    pub fn scaled(&self, k: f64) -> Traction {
+        Traction {
+            fx: k * self.fx,
+            fy: k * self.fy,
+            mz: k * self.mz,
+        }
+    }
+
     /// Power dissipated in the film: F_S V_slip + F_SS V_side + M_S ω_spin [W]
     /// (exact for Eq. 14's linear velocity field). Returned as (slip, side, spin).
     pub fn dissipation(&self, s: &ContactState) -> (f64, f64, f64) {
         (self.fx * s.v_slip, self.fy * s.v_side, self.mz * s.omega_spin)
     }
+}
+
+/// The rate of change of a contact state along a path, per unit of its parameter (a cavity
+/// balance's speed slip): V_slip, V_side and ω_spin (affine in a slip) and ln H (the film
+/// follows the mean speed). The Hertz ellipse and pressure stay fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StateRate {
+    /// dV_slip/ds [m/s].
+    pub v_slip: f64,
+    /// dV_side/ds [m/s].
+    pub v_side: f64,
+    /// dω_spin/ds [rad/s].
+    pub omega_spin: f64,
+    /// d ln H/ds [1].
+    pub ln_film: f64,
 }
 
 /// Which product rule a state falls in.
@@ -259,19 +283,46 @@ pub fn traction(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
 
 /// Eq. 17 one node at a time: the reference the SIMD path is tested against.
 pub fn traction_scalar(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
+    traction_rate_scalar(lub, s, &StateRate::default(), rule).0
+}
+
+/// Eq. 17 and its derivative along `rate` ([`traction_rate_scalar`] over SIMD lanes, as
+/// [`traction`] is): (F_S, F_SS, M_S) and d(F_S, F_SS, M_S)/ds. The derivative is the
+/// integral of the integrand's derivative on the same nodes (the nodes' own motion with the
+/// state is left out), so it is the exact integral's derivative to about the quadrature's
+/// accuracy; the cavity's Newton search ([`super::cavity`]) uses it for its steps only and
+/// terminates on the balances themselves.
+pub fn traction_rate(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> (Traction, Traction) {
+    super::traction_simd::traction_rate_dispatch(lub, s, rate, rule)
+}
+
+/// [`traction_rate`] one node at a time: the reference.
+///
+/// Along a ray from the pole the shear direction ê is fixed and |V| = |ω| sp ρ, so with
+/// g = ∂τ/∂ln|V| = τ_L x e^(−x) (= −∂τ/∂ln H) the integrand's rate is
+/// d(τ ê) = g (ê·δV/|V| − δ ln H) ê + (τ/|V|)(δV − (ê·δV) ê), and δV = c₀ + ρ δω sp ê·sgn ω
+/// on the ray: the rates need four more ray sums (Σ wτ, Σ wg, Σ wgρ, Σ wgρ²) and no
+/// further transcendental. The far rule takes the same rate node by node.
+pub fn traction_rate_scalar(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> (Traction, Traction) {
     let (kind, up, vp) = classify(s);
-    let t = match kind {
-        RuleKind::Rest => return Traction::default(),
-        RuleKind::Far => far_rule(lub, s, rule),
-        RuleKind::Inside => pole_rule_inside(lub, s, rule, up, vp),
-        RuleKind::Outside => pole_rule_outside(lub, s, rule, up, vp),
+    let (t, d) = match kind {
+        RuleKind::Rest => return (Traction::default(), Traction::default()),
+        RuleKind::Far => far_rule(lub, s, rate, rule),
+        RuleKind::Inside => pole_rule_inside(lub, s, rate, rule, up, vp),
+        RuleKind::Outside => pole_rule_outside(lub, s, rate, rule, up, vp),
     };
     let ab = s.a * s.b;
-    Traction {
-        fx: ab * t.fx,
-        fy: ab * t.fy,
-        mz: ab * t.mz,
-    }
+    (t.scaled(ab), d.scaled(ab))
 }
 
 /// Radial grading around the Newtonian-to-limiting-shear ring near the ellipse edge.
@@ -352,52 +403,95 @@ impl EdgeMap {
     }
 }
 
-/// Σ w·τ·ρ·dρ and Σ w·τ·ρ²·dρ along one pole-centred ray. `nodes` yields
-/// (ρ, weight·dρ/dt, sqrt(1 − r²)).
+/// The sums along one pole-centred ray (weights w·dρ/dt·ρ, the polar area element):
+/// Σ wρτ and Σ wρ²τ for the traction, Σ wτ, Σ wg, Σ wgρ and Σ wgρ² for its rate
+/// (g = ∂τ/∂ln|V|, see [`traction_rate_scalar`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct RaySums {
+    pub s0: f64,
+    pub s1: f64,
+    pub t0: f64,
+    pub g0: f64,
+    pub g1: f64,
+    pub g2: f64,
+}
+
+impl std::ops::AddAssign for RaySums {
+    fn add_assign(&mut self, o: RaySums) {
+        self.s0 += o.s0;
+        self.s1 += o.s1;
+        self.t0 += o.t0;
+        self.g0 += o.g0;
+        self.g1 += o.g1;
+        self.g2 += o.g2;
+    }
+}
+
+/// [`RaySums`] along one pole-centred ray. `nodes` yields (ρ, weight·dρ/dt, sqrt(1 − r²)).
 #[inline]
 fn pole_ray_sums(
     lub: &Lubricant,
     s: &ContactState,
     speed_per_rho: f64,
     nodes: impl Iterator<Item = (f64, f64, f64)>,
-) -> (f64, f64) {
+) -> RaySums {
     let rh = Rheology::new(lub);
     let inv_h = 1.0 / s.film;
-    let mut s0 = 0.0;
-    let mut s1 = 0.0;
+    let mut r = RaySums::default();
     for (rho, wd, root) in nodes {
         let p = s.p0 * root;
-        let tau = rh.shear_stress(p, speed_per_rho * rho, inv_h);
+        let (tau, g) = rh.shear_stress_rate(p, speed_per_rho * rho, inv_h);
         let f = wd * rho * tau;
-        s0 += f;
-        s1 += f * rho;
+        r.s0 += f;
+        r.s1 += f * rho;
+        r.t0 += wd * tau;
+        let h = wd * g;
+        r.g0 += h;
+        r.g1 += h * rho;
+        r.g2 += h * rho * rho;
     }
-    (s0, s1)
+    r
 }
 
-/// Add one ray's contribution in direction φ (weight `wphi`) to the unit-disk integrals.
+/// Add one ray's contribution in direction φ (weight `wphi`) to the unit-disk integrals
+/// `acc` and their rates `dacc` ([`traction_rate_scalar`]).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn add_ray(
-    acc: &mut Traction,
+    (acc, dacc): (&mut Traction, &mut Traction),
     s: &ContactState,
+    rate: &StateRate,
     up: f64,
     vp: f64,
     cphi: f64,
     sphi: f64,
     wphi: f64,
-    sums: (f64, f64),
+    r: &RaySums,
 ) {
     let (a, b) = (s.a, s.b);
     let sg = s.omega_spin.signum();
     let sp = ray_scale(s, sphi, cphi);
-    let dx = -b * sphi / sp * sg;
-    let dy = a * cphi / sp * sg;
-    acc.fx += wphi * dx * sums.0;
-    acc.fy += wphi * dy * sums.0;
+    let (ex, ey) = (-b * sphi / sp * sg, a * cphi / sp * sg);
+    acc.fx += wphi * ex * r.s0;
+    acc.fy += wphi * ey * r.s0;
     // x τ_y − y τ_x with x = a(u_p + ρ cos φ), y = b(v_p + ρ sin φ).
     let lever0 = a * a * up * cphi + b * b * vp * sphi;
-    acc.mz += wphi * sg / sp * (lever0 * sums.0 + sp * sp * sums.1);
+    acc.mz += wphi * sg / sp * (lever0 * r.s0 + sp * sp * r.s1);
+    // The rate: δV = c₀ + ρ δω sp sgn(ω) ê along the ray.
+    let c0x = rate.v_slip - rate.omega_spin * b * vp;
+    let c0y = rate.v_side + rate.omega_spin * a * up;
+    let e_c = ex * c0x + ey * c0y;
+    let (px, py) = (c0x - e_c * ex, c0y - e_c * ey);
+    let spr = s.omega_spin.abs() * sp;
+    let k = rate.omega_spin / s.omega_spin - rate.ln_film;
+    let along = e_c * r.g0 / spr + k * r.g1;
+    dacc.fx += wphi * (ex * along + px * r.t0 / spr);
+    dacc.fy += wphi * (ey * along + py * r.t0 / spr);
+    let m0 = a * up * py - b * vp * px;
+    let m1 = a * cphi * py - b * sphi * px;
+    dacc.mz += wphi
+        * (sg / sp * (lever0 * along + sp * sp * (e_c * r.g1 / spr + k * r.g2))
+            + (m0 * r.t0 + m1 * r.s0) / spr);
 }
 
 /// Radius (unit-disk units) of the Newtonian zone around the pole, where |V| → 0:
@@ -633,8 +727,15 @@ impl RayFan {
     }
 }
 
-fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
-    let mut acc = Traction::default();
+fn pole_rule_inside(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+    up: f64,
+    vp: f64,
+) -> (Traction, Traction) {
+    let (mut acc, mut dacc) = (Traction::default(), Traction::default());
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = s.omega_spin.abs();
@@ -657,7 +758,7 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
         let speed_per_rho = speed_scale * sp;
         // Panel A: the Newtonian zone around the pole, ρ ∈ [0, ρ_a], when it matters.
         let rho_zone = pole_zone_radius(lub, s, p_pole, speed_per_rho);
-        let mut sums = (0.0, 0.0);
+        let mut sums = RaySums::default();
         let mut u_len = 1.0;
         if zone_on {
             // A smooth min(8 ρ_zone, ρ_max / 2), so the panel moves smoothly with φ.
@@ -686,16 +787,21 @@ fn pole_rule_inside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp:
             let root = (rho_max * (2.0 * sq - rho_max * u * u)).max(0.0).sqrt() * u;
             (rho, w * du * 2.0 * rho_max * u, root)
         });
-        let b = pole_ray_sums(lub, s, speed_per_rho, nodes);
-        sums.0 += b.0;
-        sums.1 += b.1;
-        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+        sums += pole_ray_sums(lub, s, speed_per_rho, nodes);
+        add_ray((&mut acc, &mut dacc), s, rate, up, vp, cphi, sphi, wphi, &sums);
     }
-    acc
+    (acc, dacc)
 }
 
-fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64) -> Traction {
-    let mut acc = Traction::default();
+fn pole_rule_outside(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+    up: f64,
+    vp: f64,
+) -> (Traction, Traction) {
+    let (mut acc, mut dacc) = (Traction::default(), Traction::default());
     let pm = (up * up + vp * vp).sqrt();
     let phi0 = (-vp).atan2(-up);
     let speed_scale = s.omega_spin.abs();
@@ -711,7 +817,7 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
         let speed_per_rho = speed_scale * sp;
         // The chord ρ = mid − half cos ϑ, ϑ ∈ [0, π], in two halves each starting at its
         // edge: ϑ = (π/2) u (near end) and ϑ = π − (π/2) u (far end); sqrt(1 − r²) = half sin ϑ.
-        let mut sums = (0.0, 0.0);
+        let mut sums = RaySums::default();
         for end in [-1.0f64, 1.0] {
             let rho_edge = mid + end * half;
             let edge = EdgeMap::new(lub, s, 0.5 * PI * half, speed_per_rho * rho_edge);
@@ -721,17 +827,15 @@ fn pole_rule_outside(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp
                 let rho = mid + end * half * ct;
                 (rho, 0.5 * PI * w * du * half * st, half * st)
             });
-            let (a0, a1) = pole_ray_sums(lub, s, speed_per_rho, nodes);
-            sums.0 += a0;
-            sums.1 += a1;
+            sums += pole_ray_sums(lub, s, speed_per_rho, nodes);
         }
-        add_ray(&mut acc, s, up, vp, cphi, sphi, wphi, sums);
+        add_ray((&mut acc, &mut dacc), s, rate, up, vp, cphi, sphi, wphi, &sums);
     }
-    acc
+    (acc, dacc)
 }
 
-fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
-    let mut acc = Traction::default();
+fn far_rule(lub: &Lubricant, s: &ContactState, rate: &StateRate, rule: &Rule) -> (Traction, Traction) {
+    let (mut acc, mut dacc) = (Traction::default(), Traction::default());
     let n_psi = rule.n_angle;
     let wpsi = 2.0 * PI / n_psi as f64;
     let (a, b, w) = (s.a, s.b, s.omega_spin);
@@ -755,15 +859,26 @@ fn far_rule(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
             if speed == 0.0 {
                 continue;
             }
-            let tau = rh.shear_stress(s.p0 * root, speed, inv_h);
+            let (tau, g) = rh.shear_stress_rate(s.p0 * root, speed, inv_h);
             // du dv = r dr dψ, dr = −(π/2) sin(πu/2) du
-            let f = wpsi * 0.5 * PI * wt * du * r * root * tau / speed;
+            let wn = wpsi * 0.5 * PI * wt * du * r * root / speed;
+            let f = wn * tau;
             acc.fx += f * vx;
             acc.fy += f * vy;
             acc.mz += f * (x * vy - y * vx);
+            // d(τ V/|V|) = (g − τ)(V·δV/|V|²) V/|V|·… : see `traction_rate_scalar`.
+            let (dvx, dvy) = (
+                rate.v_slip - rate.omega_spin * y,
+                rate.v_side + rate.omega_spin * x,
+            );
+            let along = ((g - tau) * (vx * dvx + vy * dvy) / (speed * speed) - g * rate.ln_film) * wn;
+            let (dtx, dty) = (along * vx + f * dvx, along * vy + f * dvy);
+            dacc.fx += dtx;
+            dacc.fy += dty;
+            dacc.mz += x * dty - y * dtx;
         }
     }
-    acc
+    (acc, dacc)
 }
 
 /// The traction capacity ∫ τ_L(p) dA = π a b (τ_L0 + (2/3) ζ p0) [N]: the force if the

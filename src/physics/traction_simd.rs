@@ -25,8 +25,8 @@
 use super::lubricant::{limiting_shear_stress, ln_viscosity};
 use super::simd_math::{self as m, Lanes, Portable};
 use super::traction::{
-    classify, pole_zone_radius, traction_scalar, ContactState, RayFan, Rule, RuleKind, Traction,
-    POLE_ZONE_MIN, WIDTH_FACTOR,
+    classify, pole_zone_radius, traction_rate_scalar, traction_scalar, ContactState, RayFan, Rule, RuleKind,
+    StateRate, Traction, POLE_ZONE_MIN, WIDTH_FACTOR,
 };
 use crate::design::Lubricant;
 use std::cell::Cell;
@@ -153,35 +153,97 @@ pub fn traction_dispatch(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Trac
     }
 }
 
+/// [`super::traction::traction_rate`]: the SIMD path at [`dispatch_level`], or the scalar one.
+pub fn traction_rate_dispatch(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> (Traction, Traction) {
+    match dispatch_level() {
+        Some(l) => traction_rate_at(l, lub, s, rate, rule).expect("dispatch level is available"),
+        None => {
+            count(None);
+            traction_rate_scalar(lub, s, rate, rule)
+        }
+    }
+}
+
 /// Eq. 17 on the SIMD path at `level`; `None` when this CPU lacks it.
 pub fn traction_at(level: Level, lub: &Lubricant, s: &ContactState, rule: &Rule) -> Option<Traction> {
+    on_level(level, lub, s, None, rule).map(|(t, _)| t)
+}
+
+/// Eq. 17 and its rate along `rate` ([`traction_rate_scalar`]) on the SIMD path at `level`;
+/// `None` when this CPU lacks it.
+pub fn traction_rate_at(
+    level: Level,
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> Option<(Traction, Traction)> {
+    on_level(level, lub, s, Some(rate), rule)
+}
+
+/// The kernel at `level`, with the rate sums only where `rate` is given (zero rates otherwise).
+fn on_level(
+    level: Level,
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: Option<&StateRate>,
+    rule: &Rule,
+) -> Option<(Traction, Traction)> {
     if !level.available() {
         return None;
     }
     count(Some(level));
     Some(match level {
-        Level::Portable => kernel::<Portable>(lub, s, rule),
+        Level::Portable => kernel_for::<Portable>(lub, s, rate, rule),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `available()` checked the CPU features the entry points enable.
-        Level::Avx512 => unsafe { entry_avx512(lub, s, rule) },
+        Level::Avx512 => unsafe { entry_avx512(lub, s, rate, rule) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as above.
-        Level::Avx2 => unsafe { entry_avx2(lub, s, rule) },
+        Level::Avx2 => unsafe { entry_avx2(lub, s, rate, rule) },
         #[cfg(not(target_arch = "x86_64"))]
         _ => unreachable!("only the portable level is available off x86_64"),
     })
 }
 
+#[inline(always)]
+fn kernel_for<S: Lanes>(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: Option<&StateRate>,
+    rule: &Rule,
+) -> (Traction, Traction) {
+    match rate {
+        Some(r) => kernel::<S, true>(lub, s, r, rule),
+        None => kernel::<S, false>(lub, s, &StateRate::default(), rule),
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,fma")]
-fn entry_avx512(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
-    kernel::<m::Avx512>(lub, s, rule)
+fn entry_avx512(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: Option<&StateRate>,
+    rule: &Rule,
+) -> (Traction, Traction) {
+    kernel_for::<m::Avx512>(lub, s, rate, rule)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn entry_avx2(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
-    kernel::<m::Avx2>(lub, s, rule)
+fn entry_avx2(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: Option<&StateRate>,
+    rule: &Rule,
+) -> (Traction, Traction) {
+    kernel_for::<m::Avx2>(lub, s, rate, rule)
 }
 
 /// The elementary functions of [`super::simd_math`] on a slice at `level` (for the error
@@ -259,17 +321,25 @@ fn clamp<S: Lanes>(x: S::V, lo: f64, hi: f64) -> S::V {
     S::min(S::max(x, S::splat(lo)), S::splat(hi))
 }
 
-/// τ(p, |V|) of [`super::lubricant::Rheology::shear_stress`], over lanes.
+/// τ(p, |V|) of [`super::lubricant::Rheology::shear_stress`], over lanes, and with `D` its
+/// rate g = τ_L x e^(−x) of [`super::lubricant::Rheology::shear_stress_rate`] (0 without).
 #[inline(always)]
-fn shear<S: Lanes>(c: &Consts, p: S::V, v: S::V) -> S::V {
+fn shear<S: Lanes, const D: bool>(c: &Consts, p: S::V, v: S::V) -> (S::V, S::V) {
     let zero = S::splat(0.0);
     let tau_l = S::splat(c.tau_l0) + S::splat(c.zeta) * p;
     let valid = S::and(S::gt(v, zero), S::gt(tau_l, zero));
     let pw = m::exp::<S>(S::splat(c.z1) * m::ln::<S>(S::splat(1.0) + p * S::splat(c.inv_cp)));
     let ln_eta = S::splat(c.ln_eta_inf) + pw * S::splat(c.big_l);
     let x = m::exp::<S>(ln_eta) * (v * S::splat(c.inv_h) * S::recip(tau_l));
-    let tau = -tau_l * m::expm1::<S>(-x);
-    S::select(valid, tau, zero)
+    let em = m::expm1::<S>(-x);
+    let tau = S::select(valid, -tau_l * em, zero);
+    if !D {
+        return (tau, zero);
+    }
+    // x (1 + expm1(−x)) is exactly 0 once e^(−x) rounds away (x > 37), and x may be inf.
+    let g = tau_l * x * (S::splat(1.0) + em);
+    let g = S::select(S::and(valid, S::gt(S::splat(1.0) + em, zero)), g, zero);
+    (tau, g)
 }
 
 /// [`super::lubricant::newtonian_transition`] over lanes: (found, p*, dq/dp).
@@ -365,13 +435,69 @@ impl<S: Lanes> Acc<S> {
     }
 }
 
-/// One node of a pole-centred ray: s0 += wd·ρ·τ, s1 += wd·ρ²·τ.
+/// The scalar path's `RaySums` per lane (the rate sums t0, g0, g1, g2 only with `D`).
+#[derive(Clone, Copy)]
+struct Sums<S: Lanes> {
+    s0: S::V,
+    s1: S::V,
+    t0: S::V,
+    g0: S::V,
+    g1: S::V,
+    g2: S::V,
+}
+
+impl<S: Lanes> Sums<S> {
+    #[inline(always)]
+    fn zero() -> Sums<S> {
+        let z = S::splat(0.0);
+        Sums {
+            s0: z,
+            s1: z,
+            t0: z,
+            g0: z,
+            g1: z,
+            g2: z,
+        }
+    }
+
+    #[inline(always)]
+    fn plus<const D: bool>(self, o: Sums<S>) -> Sums<S> {
+        let mut r = Sums {
+            s0: self.s0 + o.s0,
+            s1: self.s1 + o.s1,
+            ..self
+        };
+        if D {
+            r.t0 = self.t0 + o.t0;
+            r.g0 = self.g0 + o.g0;
+            r.g1 = self.g1 + o.g1;
+            r.g2 = self.g2 + o.g2;
+        }
+        r
+    }
+}
+
+/// One node of a pole-centred ray into its sums, in the scalar path's order.
 #[inline(always)]
-fn pole_node<S: Lanes>(c: &Consts, spr: S::V, rho: S::V, wd: S::V, root: S::V, s0: &mut S::V, s1: &mut S::V) {
-    let tau = shear::<S>(c, S::splat(c.p0) * root, spr * rho);
+fn pole_node<S: Lanes, const D: bool>(
+    c: &Consts,
+    spr: S::V,
+    rho: S::V,
+    wd: S::V,
+    root: S::V,
+    r: &mut Sums<S>,
+) {
+    let (tau, g) = shear::<S, D>(c, S::splat(c.p0) * root, spr * rho);
     let f = wd * rho * tau;
-    *s0 = *s0 + f;
-    *s1 = *s1 + f * rho;
+    r.s0 = r.s0 + f;
+    r.s1 = r.s1 + f * rho;
+    if D {
+        r.t0 = r.t0 + wd * tau;
+        let h = wd * g;
+        r.g0 = r.g0 + h;
+        r.g1 = r.g1 + h * rho;
+        r.g2 = r.g2 + h * rho * rho;
+    }
 }
 
 /// Direction and per-lane geometry of a pole-centred ray.
@@ -388,16 +514,41 @@ fn ray_sp<S: Lanes>(s: &ContactState, sphi: S::V, cphi: S::V) -> S::V {
     S::sqrt(S::splat(s.b * s.b) * sphi * sphi + S::splat(s.a * s.a) * cphi * cphi)
 }
 
-/// The scalar path's `add_ray`, over lanes.
+/// The scalar path's `add_ray`, over lanes (the rate into `dacc` only with `D`).
 #[inline(always)]
-fn add_ray<S: Lanes>(acc: &mut Acc<S>, s: &ContactState, up: f64, vp: f64, r: &Ray<S>, s0: S::V, s1: S::V) {
+#[allow(clippy::too_many_arguments)]
+fn add_ray<S: Lanes, const D: bool>(
+    (acc, dacc): (&mut Acc<S>, &mut Acc<S>),
+    s: &ContactState,
+    rate: &StateRate,
+    up: f64,
+    vp: f64,
+    r: &Ray<S>,
+    q: &Sums<S>,
+) {
     let sg = S::splat(s.omega_spin.signum());
-    let dx = S::splat(-s.b) * r.sphi / r.sp * sg;
-    let dy = S::splat(s.a) * r.cphi / r.sp * sg;
-    acc.fx = acc.fx + r.wphi * dx * s0;
-    acc.fy = acc.fy + r.wphi * dy * s0;
+    let ex = S::splat(-s.b) * r.sphi / r.sp * sg;
+    let ey = S::splat(s.a) * r.cphi / r.sp * sg;
+    acc.fx = acc.fx + r.wphi * ex * q.s0;
+    acc.fy = acc.fy + r.wphi * ey * q.s0;
     let lever0 = S::splat(s.a * s.a * up) * r.cphi + S::splat(s.b * s.b * vp) * r.sphi;
-    acc.mz = acc.mz + r.wphi * sg / r.sp * (lever0 * s0 + r.sp * r.sp * s1);
+    acc.mz = acc.mz + r.wphi * sg / r.sp * (lever0 * q.s0 + r.sp * r.sp * q.s1);
+    if !D {
+        return;
+    }
+    let c0x = S::splat(rate.v_slip - rate.omega_spin * s.b * vp);
+    let c0y = S::splat(rate.v_side + rate.omega_spin * s.a * up);
+    let e_c = ex * c0x + ey * c0y;
+    let (px, py) = (c0x - e_c * ex, c0y - e_c * ey);
+    let spr = S::splat(s.omega_spin.abs()) * r.sp;
+    let k = S::splat(rate.omega_spin / s.omega_spin - rate.ln_film);
+    let along = e_c * q.g0 / spr + k * q.g1;
+    dacc.fx = dacc.fx + r.wphi * (ex * along + px * q.t0 / spr);
+    dacc.fy = dacc.fy + r.wphi * (ey * along + py * q.t0 / spr);
+    let m0 = S::splat(s.a * up) * py - S::splat(s.b * vp) * px;
+    let m1 = S::splat(s.a) * r.cphi * py - S::splat(s.b) * r.sphi * px;
+    let spin = sg / r.sp * (lever0 * along + r.sp * r.sp * (e_c * q.g1 / spr + k * q.g2));
+    dacc.mz = dacc.mz + r.wphi * (spin + (m0 * q.t0 + m1 * q.s0) / spr);
 }
 
 /// Lane buffers for one chunk of rays: `xs[k]`, `ws[k]` for ray indices `start..start + N`,
@@ -416,33 +567,35 @@ fn chunk<S: Lanes>(start: usize, n: usize, node: impl Fn(usize) -> (f64, f64, f6
 }
 
 #[inline(always)]
-fn kernel<S: Lanes>(lub: &Lubricant, s: &ContactState, rule: &Rule) -> Traction {
+fn kernel<S: Lanes, const D: bool>(
+    lub: &Lubricant,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> (Traction, Traction) {
     let (kind, up, vp) = classify(s);
     let c = Consts::new(lub, s);
-    let t = match kind {
-        RuleKind::Rest => return Traction::default(),
-        RuleKind::Far => far_rule::<S>(&c, s, rule),
-        RuleKind::Inside => inside_rule::<S>(&c, lub, s, rule, up, vp),
-        RuleKind::Outside => outside_rule::<S>(&c, lub, s, rule, up, vp),
+    let (t, d) = match kind {
+        RuleKind::Rest => return (Traction::default(), Traction::default()),
+        RuleKind::Far => far_rule::<S, D>(&c, s, rate, rule),
+        RuleKind::Inside => inside_rule::<S, D>(&c, lub, s, rate, rule, up, vp),
+        RuleKind::Outside => outside_rule::<S, D>(&c, lub, s, rate, rule, up, vp),
     };
     let ab = s.a * s.b;
-    Traction {
-        fx: ab * t.fx,
-        fy: ab * t.fy,
-        mz: ab * t.mz,
-    }
+    (t.total().scaled(ab), d.total().scaled(ab))
 }
 
 #[inline(always)]
-fn inside_rule<S: Lanes>(
+fn inside_rule<S: Lanes, const D: bool>(
     c: &Consts,
     lub: &Lubricant,
     s: &ContactState,
+    rate: &StateRate,
     rule: &Rule,
     up: f64,
     vp: f64,
-) -> Traction {
-    let mut acc = Acc::<S>::zero();
+) -> (Acc<S>, Acc<S>) {
+    let (mut acc, mut dacc) = (Acc::<S>::zero(), Acc::<S>::zero());
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = s.omega_spin.abs();
@@ -465,7 +618,7 @@ fn inside_rule<S: Lanes>(
         let rho_max = S::select(S::gt(pd, zero), S::splat(one_m_p2) / (pd + sq), sq - pd);
         let sp = ray_sp::<S>(s, sphi, cphi);
         let spr = S::splat(speed_scale) * sp;
-        let (mut s0, mut s1) = (zero, zero);
+        let mut zone = Sums::<S>::zero();
         let mut u_len = one;
         if zone_on {
             let rho_zone = m::exp::<S>(S::min(S::splat(zone_c) - m::ln::<S>(spr), S::splat(700.0)));
@@ -474,36 +627,45 @@ fn inside_rule<S: Lanes>(
             for (&t, &w) in rx.iter().zip(rw) {
                 let rho = rho_a * S::splat(t);
                 let root = S::sqrt_fast(S::max((rho_max - rho) * (rho + two * sq - rho_max), zero));
-                pole_node::<S>(c, spr, rho, S::splat(w) * rho_a, root, &mut s0, &mut s1);
+                pole_node::<S, D>(c, spr, rho, S::splat(w) * rho_a, root, &mut zone);
             }
         }
         let edge = VMap::<S>::on(c, S::sqrt(two * sq * rho_max), spr * rho_max, u_len);
-        let (mut b0, mut b1) = (zero, zero);
+        let mut panel = Sums::<S>::zero();
         for (&t, &w) in rx.iter().zip(rw) {
             let (un, dun) = edge.map(S::splat(t));
             let (u, du) = (un * u_len, dun * u_len);
             let rho = rho_max * (one - u * u);
             let root = S::sqrt_fast(S::max(rho_max * (two * sq - rho_max * u * u), zero)) * u;
             let wd = S::splat(w) * du * two * rho_max * u;
-            pole_node::<S>(c, spr, rho, wd, root, &mut b0, &mut b1);
+            pole_node::<S, D>(c, spr, rho, wd, root, &mut panel);
         }
         let ray = Ray { sphi, cphi, sp, wphi };
-        add_ray(&mut acc, s, up, vp, &ray, s0 + b0, s1 + b1);
+        add_ray::<S, D>(
+            (&mut acc, &mut dacc),
+            s,
+            rate,
+            up,
+            vp,
+            &ray,
+            &zone.plus::<D>(panel),
+        );
         start += S::N;
     }
-    acc.total()
+    (acc, dacc)
 }
 
 #[inline(always)]
-fn outside_rule<S: Lanes>(
+fn outside_rule<S: Lanes, const D: bool>(
     c: &Consts,
     lub: &Lubricant,
     s: &ContactState,
+    rate: &StateRate,
     rule: &Rule,
     up: f64,
     vp: f64,
-) -> Traction {
-    let mut acc = Acc::<S>::zero();
+) -> (Acc<S>, Acc<S>) {
+    let (mut acc, mut dacc) = (Acc::<S>::zero(), Acc::<S>::zero());
     let pm = (up * up + vp * vp).sqrt();
     let phi0 = (-vp).atan2(-up);
     let speed_scale = s.omega_spin.abs();
@@ -522,32 +684,36 @@ fn outside_rule<S: Lanes>(
         let mid = S::splat(pm) * coff;
         let sp = ray_sp::<S>(s, sphi, cphi);
         let spr = S::splat(speed_scale) * sp;
-        let (mut s0, mut s1) = (zero, zero);
+        let mut sums = Sums::<S>::zero();
         for end in [-1.0f64, 1.0] {
             let end_half = S::splat(end) * half;
             let rho_edge = mid + end_half;
             let edge = VMap::<S>::on(c, half_pi * half, spr * rho_edge, one);
-            let (mut a0, mut a1) = (zero, zero);
+            let mut half_sums = Sums::<S>::zero();
             for (&t, &w) in rx.iter().zip(rw) {
                 let (u, du) = edge.map(S::splat(t));
                 let (st, ct) = m::sin_cos::<S>(half_pi * u);
                 let rho = mid + end_half * ct;
                 let wd = S::splat(0.5 * PI * w) * du * half * st;
-                pole_node::<S>(c, spr, rho, wd, half * st, &mut a0, &mut a1);
+                pole_node::<S, D>(c, spr, rho, wd, half * st, &mut half_sums);
             }
-            s0 = s0 + a0;
-            s1 = s1 + a1;
+            sums = sums.plus::<D>(half_sums);
         }
         let ray = Ray { sphi, cphi, sp, wphi };
-        add_ray(&mut acc, s, up, vp, &ray, s0, s1);
+        add_ray::<S, D>((&mut acc, &mut dacc), s, rate, up, vp, &ray, &sums);
         start += S::N;
     }
-    acc.total()
+    (acc, dacc)
 }
 
 #[inline(always)]
-fn far_rule<S: Lanes>(c: &Consts, s: &ContactState, rule: &Rule) -> Traction {
-    let mut acc = Acc::<S>::zero();
+fn far_rule<S: Lanes, const D: bool>(
+    c: &Consts,
+    s: &ContactState,
+    rate: &StateRate,
+    rule: &Rule,
+) -> (Acc<S>, Acc<S>) {
+    let (mut acc, mut dacc) = (Acc::<S>::zero(), Acc::<S>::zero());
     let n_psi = rule.n_angle;
     let wpsi = 2.0 * PI / n_psi as f64;
     let (a, b, w) = (s.a, s.b, s.omega_spin);
@@ -568,14 +734,27 @@ fn far_rule<S: Lanes>(c: &Consts, s: &ContactState, rule: &Rule) -> Traction {
             let vx = S::splat(s.v_slip) - S::splat(w) * y;
             let vy = S::splat(s.v_side) + S::splat(w) * x;
             let speed = S::sqrt_fast(vx * vx + vy * vy);
-            let tau = shear::<S>(c, S::splat(s.p0) * root, speed);
-            let f = S::splat(wpsi * 0.5 * PI * wt) * du * r * root * tau / speed;
-            let f = S::select(S::eq(speed, zero), zero, f) * lane_w;
+            let (tau, g) = shear::<S, D>(c, S::splat(s.p0) * root, speed);
+            let wn = S::splat(wpsi * 0.5 * PI * wt) * du * r * root / speed;
+            let wn = S::select(S::eq(speed, zero), zero, wn) * lane_w;
+            let f = wn * tau;
             acc.fx = acc.fx + f * vx;
             acc.fy = acc.fy + f * vy;
             acc.mz = acc.mz + f * (x * vy - y * vx);
+            if D {
+                // As the scalar path's far rule.
+                let dvx = S::splat(rate.v_slip) - S::splat(rate.omega_spin) * y;
+                let dvy = S::splat(rate.v_side) + S::splat(rate.omega_spin) * x;
+                let along =
+                    ((g - tau) * (vx * dvx + vy * dvy) / (speed * speed) - g * S::splat(rate.ln_film)) * wn;
+                let along = S::select(S::eq(speed, zero), zero, along);
+                let (dtx, dty) = (along * vx + f * dvx, along * vy + f * dvy);
+                dacc.fx = dacc.fx + dtx;
+                dacc.fy = dacc.fy + dty;
+                dacc.mz = dacc.mz + (x * dty - y * dtx);
+            }
         }
         start += S::N;
     }
-    acc.total()
+    (acc, dacc)
 }
