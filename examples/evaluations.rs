@@ -14,7 +14,7 @@ use tcvt::vehicle::launch::{build_maps, run_launches, LaunchCase};
 use tcvt::vehicle::Placement;
 
 fn searches() -> Vec<(&'static str, SolverConfig)> {
-    let guided_only = std::env::args().any(|a| a == "guided");
+    let newton_only = std::env::args().any(|a| a == "newton");
     let all = vec![
         (
             "bracketed",
@@ -23,17 +23,24 @@ fn searches() -> Vec<(&'static str, SolverConfig)> {
                 ..Default::default()
             },
         ),
-        ("guided", SolverConfig::default()),
+        (
+            "guided",
+            SolverConfig {
+                search: Search::Guided,
+                ..Default::default()
+            },
+        ),
+        ("newton", SolverConfig::default()),
     ];
     all.into_iter()
-        .filter(|(n, _)| !guided_only || *n == "guided")
+        .filter(|(n, _)| !newton_only || *n == "newton")
         .collect()
 }
 
 fn main() -> anyhow::Result<()> {
     // `-- points`, `-- maps`, `-- launches`: only those sets (default: all); `-- guided`:
     // only the guided search.
-    let only: Vec<String> = std::env::args().skip(1).filter(|a| a != "guided").collect();
+    let only: Vec<String> = std::env::args().skip(1).filter(|a| a != "newton").collect();
     let want = |s: &str| only.is_empty() || only.iter().any(|o| o == s);
     let spec = default_spec()?;
     let gens: Vec<_> = (0..spec.total).map(|i| spec.design(i)).collect();

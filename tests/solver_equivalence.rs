@@ -108,7 +108,8 @@ fn solve_all(
 
 #[test]
 fn new_solver_matches_the_bracketed_one() {
-    // The guided search run cold (the default `Search::Guided`), against the bracketed one.
+    // The guided search (derivative-free, the one the GPU mirrors) run cold, against the
+    // bracketed one.
     let cfg = SolverConfig {
         search: Search::Guided,
         ..cfg()
@@ -132,6 +133,35 @@ fn new_solver_matches_the_bracketed_one() {
     assert!(
         e_new < e_old,
         "the new solver takes {e_new:.2} evaluations, the old {e_old:.2}"
+    );
+}
+
+#[test]
+fn newton_search_matches_the_bracketed_one() {
+    // The Newton search (the CPU default, with the balances' slip rate) run cold, against
+    // the bracketed one; then against the guided one in evaluations on the same points.
+    let cfg = SolverConfig {
+        search: Search::Newton,
+        ..cfg()
+    };
+    let (designs, jobs) = random_jobs(POINTS, 0x5eed_0039);
+    let old = solve_all(&designs, &jobs, |d, p| solve_bracketed(d, p, &cfg));
+    let new = solve_all(&designs, &jobs, |d, p| solve(d, p, &cfg));
+    assert_same("newton (cold) against bracketed", &jobs, &old, &new);
+    let guided_cfg = SolverConfig {
+        search: Search::Guided,
+        ..cfg.clone()
+    };
+    let guided = solve_all(&designs, &jobs, |d, p| solve(d, p, &guided_cfg));
+    let (e_old, e_guided, e_new) = (
+        evaluations_per_solve(&old),
+        evaluations_per_solve(&guided),
+        evaluations_per_solve(&new),
+    );
+    eprintln!("evaluations per solve: bracketed {e_old:.2}, guided {e_guided:.2}, newton {e_new:.2}");
+    assert!(
+        e_new < 0.9 * e_guided,
+        "the newton search takes {e_new:.2} evaluations, the guided one {e_guided:.2}"
     );
 }
 

@@ -60,10 +60,11 @@ pub enum GpuSearch {
 
 impl GpuSearch {
     /// The kernel's search for a solver configuration, the CPU's cold path
-    /// (`physics::cavity::solve_from` without a guess; docs/gpu.md).
+    /// (`physics::cavity::solve_from` without a guess; docs/gpu.md). The kernel has no slope
+    /// of the traction integral, so the CPU's Newton search runs guided on the GPU.
     pub fn of(search: Search) -> GpuSearch {
         match search {
-            Search::Guided => GpuSearch::Guided,
+            Search::Newton | Search::Guided => GpuSearch::Guided,
             Search::Bracketed => GpuSearch::Bracketed,
         }
     }

@@ -14,10 +14,13 @@
 use super::cam::{bearing_loss_torque, normal_loads};
 use super::contact::{hertz, material_modulus, Hertz};
 use super::geometry::{cavity_geometry, Attitude, CavityGeometry};
-use super::kinematics::{input_contact, output_contact, output_speed, roller_speed, ContactKinematics};
-use super::lubricant::film_thickness;
-use super::traction::{spin_pole_radius, traction, ContactState, Rule, Traction};
-use crate::design::Design;
+use super::kinematics::{
+    input_contact, input_contact_rate, output_contact, output_contact_rate, output_speed, roller_speed,
+    ContactKinematics,
+};
+use super::lubricant::{film_thickness, FILM_SPEED_EXPONENT};
+use super::traction::{spin_pole_radius, traction, traction_rate, ContactState, Rule, StateRate, Traction};
+use crate::design::{Design, Lubricant};
 
 /// One operating point of a cavity. SI: rad, rad/s, N·m.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -264,12 +267,19 @@ impl Default for SolverConfig {
 /// The 1-D root search of the two balances (docs/model.md "Cavity steady state").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Search {
+    /// Newton steps with the balances' slip-derivative, Eq. 17's integrand differentiated on
+    /// the same nodes (`traction::traction_rate`), safeguarded by a bracket, from a guess (the
+    /// caller's, or the built-in ones for a cold solve); see [`root_newton`]. The CPU's
+    /// default since issue 9's item 2. The GPU kernel has no derivative and runs
+    /// [`Search::Guided`] for it (`gpu::GpuSearch::of`).
+    #[default]
+    Newton,
     /// From a guess (the caller's, or the built-in ones for a cold solve), Newton start,
     /// secant extrapolation, then inverse quadratic interpolation safeguarded by a bracket.
     /// Cold solves took the bracketed path until the traction quadrature's weak band was
     /// closed (issue 9): inside it a balance wiggled at ~1e-3 of the capacity and had several
-    /// roots within that error, which another search path could pick.
-    #[default]
+    /// roots within that error, which another search path could pick. Derivative-free: the
+    /// search the GPU kernel mirrors.
     Guided,
     /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
     /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
@@ -286,6 +296,17 @@ struct ContactSetup {
 }
 
 impl ContactSetup {
+    /// The contact state's rate per unit slip for kinematics `kin` changing at `dkin`
+    /// (the film follows the mean speed as H ∝ |V_f|^0.67, Eq. 20).
+    fn rate(&self, kin: &ContactKinematics, dkin: &ContactKinematics) -> StateRate {
+        StateRate {
+            v_slip: dkin.v_slip,
+            v_side: dkin.v_side,
+            omega_spin: dkin.omega_spin,
+            ln_film: FILM_SPEED_EXPONENT * dkin.mean_speed / kin.mean_speed,
+        }
+    }
+
     fn state(&self, design: &Design, e_prime: f64, kin: &ContactKinematics) -> ContactState {
         let film = film_thickness(
             &design.lubricant,
@@ -455,7 +476,7 @@ impl SlipGuess {
 }
 
 /// Outcome of a 1-D root search (one balance solved): the root (the point evaluated last, or
-/// see `between`), the evaluations it took, whether it met the tolerance and the local slope
+/// see `finish`), the evaluations it took, whether it met the tolerance and the local slope
 /// (a secant through the two points nearest the root; NaN when unknown, as after the
 /// bracketed search).
 #[derive(Debug, Clone, Copy)]
@@ -464,10 +485,23 @@ struct Root {
     evals: u32,
     converged: bool,
     slope: f64,
-    /// Set when x was not evaluated: the secant root of the last two evaluations (these two
-    /// points), where the balance's linear interpolant is zero and its estimated error is
-    /// under a tenth of the tolerance (see [`secant_finish`]).
-    between: Option<(f64, f64)>,
+    /// How x was reached: evaluated, or not (see [`Finish`]).
+    finish: Finish,
+}
+
+/// Where a root search's last point comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Finish {
+    /// x was evaluated.
+    Evaluated,
+    /// x is the secant root of the evaluations at these two slips, where the balance's
+    /// linear interpolant is zero and its estimated error is under a tenth of the tolerance
+    /// ([`secant_finish`]).
+    Secant(f64, f64),
+    /// x is a model step from the evaluation at this slip (the newest; the one before it
+    /// gives the model its slope), whose predicted residual is under a tenth of the
+    /// tolerance ([`root_newton`]).
+    Taylor(f64),
 }
 
 /// Root of an increasing `f` on [s_min, s_max] from a guess, derivative-free, safeguarded by a
@@ -523,7 +557,7 @@ fn root_from(
             evals,
             converged: true,
             slope: f64::NAN,
-            between: None,
+            finish: Finish::Evaluated,
         });
     }
     // Recent points, newest last.
@@ -571,7 +605,7 @@ fn root_from(
                 evals,
                 converged: true,
                 slope,
-                between: None,
+                finish: Finish::Evaluated,
             });
         }
         if let Some(c) = secant_finish(&pts, ftol, lo, hi) {
@@ -580,7 +614,7 @@ fn root_from(
                 evals,
                 converged: true,
                 slope,
-                between: Some((pts[1].0, pts[2].0)),
+                finish: Finish::Secant(pts[1].0, pts[2].0),
             });
         }
         let next = match (lo, hi) {
@@ -592,7 +626,7 @@ fn root_from(
                         evals,
                         converged: true,
                         slope,
-                        between: None,
+                        finish: Finish::Evaluated,
                     });
                 }
                 let (l, h) = (a.min(b), a.max(b));
@@ -641,7 +675,7 @@ fn root_from(
         evals,
         converged: false,
         slope: f64::NAN,
-        between: None,
+        finish: Finish::Evaluated,
     })
 }
 
@@ -697,6 +731,201 @@ fn secant_slope(pts: &[(f64, f64); 3], lo: Option<(f64, f64)>, hi: Option<(f64, 
         .unwrap_or(f64::NAN)
 }
 
+/// Root of an increasing `f` on [s_min, s_max] by Newton-type steps, `f` returning the
+/// balance and its slope (docs/model.md "Cavity steady state"), safeguarded by a bracket.
+///
+/// The slope is Eq. 17's integrand differentiated on the quadrature's nodes, which misses
+/// the nodes' own motion with the slip: it is off by a smooth relative bias, measured up to
+/// 1e-2 on some components (tests/traction.rs). So only the first step is a plain Newton step;
+/// from the second on, the step solves the quadratic model f + mδ + ½cδ² = 0 through the last
+/// two points, with the curvature c from their two slopes and the slope m = S + ½c·Δ from the
+/// secant S through them (Δ the distance between them): both cancel a bias that the two
+/// slopes share, and m is consistent with the balance itself.
+///
+/// - Until the root is bracketed, a step that would move away from it (or no positive slope)
+///   doubles the last step instead; reaching s_max with f < 0 is gross slip, s_min with
+///   f ≥ 0 is no root below.
+/// - Once bracketed, a step that leaves the bracket, or does not shrink the step to under
+///   half the one before last, becomes regula falsi or bisection (Brent's safeguard).
+/// - It stops on |f| ≤ ftol or a bracket narrower than 1e-15 (1 + |x|), as the other searches
+///   do, or without evaluating the next point (a [`Finish::Taylor`]) when two model steps in
+///   a row have contracted the balance and the next residual, predicted as |f|²/|f_prev|
+///   (the last contraction again), is under a tenth of `ftol`. `max_iter` evaluations at most
+///   after the first.
+fn root_newton(
+    mut f: impl FnMut(f64) -> (f64, f64),
+    guess: f64,
+    offset: f64,
+    s_min: f64,
+    s_max: f64,
+    ftol: f64,
+    max_iter: u32,
+) -> Result<Root, BracketError> {
+    let mut x = guess.clamp(s_min, s_max);
+    let (mut fx, mut dx) = f(x);
+    let mut evals = 1u32;
+    // The bracket: lo has f < 0, hi has f ≥ 0.
+    let mut lo: Option<(f64, f64)> = None;
+    let mut hi: Option<(f64, f64)> = None;
+    let root = |x: f64, evals: u32, converged: bool, slope: f64, finish: Finish| Root {
+        x,
+        evals,
+        converged,
+        slope: if slope > 0.0 { slope } else { f64::NAN },
+        finish,
+    };
+    // The previous point (x, f, f′), the last two step lengths, and whether the last step
+    // was a model step (not a safeguard).
+    let mut prev: Option<(f64, f64, f64)> = None;
+    let mut steps = [f64::INFINITY, f64::INFINITY];
+    let mut modelled = false;
+    for _ in 0..=max_iter {
+        if fx < 0.0 {
+            lo = Some((x, fx));
+        } else {
+            hi = Some((x, fx));
+        }
+        // The model's slope at x (consistent with f once two points are known).
+        let (m, model) = match prev {
+            Some((xp, fp, dp)) => {
+                let c = (dx - dp) / (x - xp);
+                let m = (fx - fp) / (x - xp) + 0.5 * (dx - dp);
+                (m, step_quadratic(fx, m, c))
+            }
+            None => (dx, first_step(x, fx, dx, offset)),
+        };
+        if fx.abs() <= ftol {
+            return Ok(root(x, evals, true, m, Finish::Evaluated));
+        }
+        let newton = if model.is_finite() && m > 0.0 {
+            x + model
+        } else {
+            f64::NAN
+        };
+        let next = match (lo, hi) {
+            (Some((a, fa)), Some((b, fb))) => {
+                let (l, h) = (a.min(b), a.max(b));
+                if h - l <= 1e-15 * (1.0 + x.abs()) {
+                    return Ok(root(x, evals, true, m, Finish::Evaluated));
+                }
+                let mut c = newton;
+                if !(c > l && c < h) {
+                    c = (a * fb - b * fa) / (fb - fa);
+                }
+                if !(c > l && c < h) || (c - x).abs() >= 0.5 * steps[0] {
+                    c = 0.5 * (l + h);
+                }
+                c
+            }
+            _ => {
+                let up = fx < 0.0;
+                if (up && x >= s_max) || (!up && x <= s_min) {
+                    return Err(if up {
+                        BracketError::TooHigh
+                    } else {
+                        BracketError::TooLow
+                    });
+                }
+                let towards = if up { newton > x } else { newton < x };
+                let c = if towards {
+                    newton
+                } else {
+                    let grow = if steps[1].is_finite() {
+                        2.0 * steps[1]
+                    } else {
+                        x.abs().max(1e-4)
+                    };
+                    if up {
+                        x + grow
+                    } else {
+                        x - grow
+                    }
+                };
+                let c = c.clamp(s_min, s_max);
+                if c == x {
+                    if up {
+                        s_max
+                    } else {
+                        s_min
+                    }
+                } else {
+                    c
+                }
+            }
+        };
+        let is_model = next == newton;
+        if let (true, true, Some((_, fp, _))) = (is_model, modelled, prev) {
+            let contraction = (fx / fp).abs();
+            let eps = ((m - dx) / m).abs();
+            if contraction < 0.5 && (contraction * contraction).max(eps) * fx.abs() <= 0.1 * ftol {
+                return Ok(root(next, evals, true, m, Finish::Taylor(x)));
+            }
+        }
+        steps = [steps[1], (next - x).abs()];
+        prev = Some((x, fx, dx));
+        modelled = is_model;
+        x = next;
+        (fx, dx) = f(x);
+        evals += 1;
+    }
+    Ok(root(x, evals, false, dx, Finish::Evaluated))
+}
+
+/// The first step of [`root_newton`] from x0 > 0 with balance f0 and slope d0, the load
+/// there being F0 = f0 + offset and the target `offset` (forward flow): where the load
+/// curve bends down as a traction curve does (0 < d0·x0/F0 < 1), the root of the saturating
+/// curve F = A tanh(Bs) through the origin that matches F0 and its slope at x0; a Newton step
+/// otherwise, or where the fit's capacity A does not reach the target. A Newton step from
+/// below on a curve that saturates falls short by about the curvature, which cost cold
+/// solves two or three more evaluations.
+fn first_step(x0: f64, f0: f64, d0: f64, offset: f64) -> f64 {
+    let newton = -f0 / d0;
+    let load = f0 + offset;
+    let r = d0 * x0 / load;
+    if !(x0 > 0.0 && offset > 0.0 && load > 0.0 && r > 1e-6 && r < 1.0 - 1e-9) {
+        return newton;
+    }
+    // v/sinh(v) = r for v = 2Bx0 > 0: Newton on ln v − ln sinh v = ln r, from the small-v
+    // expansion (decreasing and convex in v, so the iterates approach from below).
+    let mut v = (6.0 * (1.0 - r)).sqrt();
+    for _ in 0..20 {
+        let phi = v.ln() - v.sinh().ln() - r.ln();
+        let dphi = 1.0 / v - 1.0 / v.tanh();
+        let dv = -phi / dphi;
+        v += dv;
+        if v.is_nan() || v <= 0.0 || dv.abs() <= 1e-12 * v {
+            break;
+        }
+    }
+    let u = 0.5 * v;
+    if !(u > 0.0 && u.is_finite()) {
+        return newton;
+    }
+    let capacity = load / u.tanh();
+    let q = offset / capacity;
+    if q >= 1.0 {
+        return newton;
+    }
+    let root = q.atanh() / (u / x0);
+    if root.is_finite() {
+        root - x0
+    } else {
+        newton
+    }
+}
+
+/// The step δ of the quadratic model f + mδ + ½cδ² = 0 nearest to 0 (a Newton step with
+/// slope m where the model has no real root).
+fn step_quadratic(f: f64, m: f64, c: f64) -> f64 {
+    let disc = m * m - 2.0 * c * f;
+    if disc >= 0.0 && c.is_finite() {
+        // −2f / (m + sgn(m)·sqrt(disc)), free of cancellation.
+        -2.0 * f / (m + m.signum() * disc.sqrt())
+    } else {
+        -f / m
+    }
+}
+
 /// First guess of a speed slip: a typical EHD operating slip.
 const SLIP_GUESS: f64 = 5e-3;
 
@@ -727,6 +956,7 @@ pub fn solve_from(
     // test is written for forward flow.
     let method = match (cfg.search, guess) {
         _ if op.input_torque < 0.0 => Method::Bracketed,
+        (Search::Newton, g) => Method::Newton(g.copied()),
         (Search::Guided, g) => Method::Fast(g.copied()),
         (Search::Bracketed, _) => Method::Bracketed,
     };
@@ -746,6 +976,17 @@ enum Method {
     Bracketed,
     /// `root_from`, from a caller's guess or the built-in ones.
     Fast(Option<SlipGuess>),
+    /// `root_newton`, from a caller's guess or the built-in ones.
+    Newton(Option<SlipGuess>),
+}
+
+impl Method {
+    fn guess(self) -> Option<SlipGuess> {
+        match self {
+            Method::Fast(g) | Method::Newton(g) => g,
+            Method::Bracketed => None,
+        }
+    }
 }
 
 fn solve_method(
@@ -777,10 +1018,11 @@ fn solve_method(
     (res, next)
 }
 
-/// Solve one increasing balance `f` (whose load is `f + offset`) by `method`.
+/// Solve one increasing balance by `method`: `f(s, with_slope)` returns the balance and,
+/// when asked (the Newton search), its slope d/ds (else anything); its load is `f + offset`.
 #[allow(clippy::too_many_arguments)]
 fn balance(
-    mut f: impl FnMut(f64) -> f64,
+    mut f: impl FnMut(f64, bool) -> (f64, f64),
     method: Method,
     guess: f64,
     rel_slope: f64,
@@ -788,27 +1030,27 @@ fn balance(
     ftol: f64,
     cfg: &SolverConfig,
 ) -> Result<Root, (BracketError, u32)> {
+    let mut evals = 0;
+    let mut value = |s: f64| {
+        evals += 1;
+        f(s, false).0
+    };
     match method {
         Method::Bracketed => {
-            let mut evals = 0;
-            let (lo, hi) = bracket(&mut f, guess, S_MIN, S_MAX, &mut evals).map_err(|e| (e, evals))?;
-            let (s, _, it, converged) = anderson_bjorck(&mut f, lo, hi, ftol, cfg.max_iter);
+            let mut n = 0;
+            let (lo, hi) = bracket(&mut value, guess, S_MIN, S_MAX, &mut n).map_err(|e| (e, n))?;
+            let (s, _, it, converged) = anderson_bjorck(&mut value, lo, hi, ftol, cfg.max_iter);
             Ok(Root {
                 x: s,
-                evals: evals + it,
+                evals: n + it,
                 converged,
                 slope: f64::NAN,
-                between: None,
+                finish: Finish::Evaluated,
             })
         }
         Method::Fast(_) => {
-            let mut evals = 0;
-            let mut counted = |s: f64| {
-                evals += 1;
-                f(s)
-            };
-            match root_from(
-                &mut counted,
+            let r = root_from(
+                &mut value,
                 guess,
                 rel_slope,
                 offset,
@@ -816,10 +1058,24 @@ fn balance(
                 S_MAX,
                 ftol,
                 cfg.max_iter,
-            ) {
-                Ok(r) => Ok(r),
-                Err(e) => Err((e, evals)),
-            }
+            );
+            r.map_err(|e| (e, evals))
+        }
+        Method::Newton(_) => {
+            let mut n = 0;
+            let r = root_newton(
+                |s| {
+                    n += 1;
+                    f(s, true)
+                },
+                guess,
+                offset,
+                S_MIN,
+                S_MAX,
+                ftol,
+                cfg.max_iter,
+            );
+            r.map_err(|e| (e, n))
         }
     }
 }
@@ -865,21 +1121,25 @@ fn solve_with_geometry(
     let y_e = geo.input.height();
     let zex = geo.input.z.x;
     let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
+    let rate_e = |s: f64| {
+        setup_e.rate(
+            &input_contact(geo, r, omega_e, s),
+            &input_contact_rate(geo, r, omega_e),
+        )
+    };
     let input_eval = |s: f64| -> (ContactState, Traction) {
         let st = state_e(s);
         (st, traction(lub, &st, rule))
     };
-    // The last evaluation is kept: the root finder returns the point it evaluated last.
+    // The last evaluations are kept: the root finder returns the point it evaluated last, or
+    // one it reached from the last two without evaluating.
     let mut last_in = Recent::default();
-    let mut f_in = |s: f64| {
-        let (_, tr) = input_eval(s);
-        last_in.push(s, tr);
-        y_e * tr.fx + tr.mz * zex - target
+    let mut f_in = |s: f64, with_slope: bool| {
+        let (tr, dtr) = evaluate(lub, rule, state_e(s), with_slope.then(|| rate_e(s)));
+        last_in.push(s, tr, dtr);
+        (y_e * tr.fx + tr.mz * zex - target, y_e * dtr.fx + dtr.mz * zex)
     };
-    let warm = match method {
-        Method::Fast(g) => g,
-        Method::Bracketed => None,
-    };
+    let warm = method.guess();
     let (guess_in, sigma_in) = warm.map_or((flow * SLIP_GUESS, f64::NAN), |g| (g.slip_in, g.rel_slope_in));
     let root_in = match balance(
         &mut f_in,
@@ -905,15 +1165,22 @@ fn solve_with_geometry(
     // 2. Roller balance about n.
     let drive = geo.r_r * (tr_e.fx * cphi_e + tr_e.fy * sphi_e) + h_over_r * tr_e.mz - t_bl;
     let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
+    let rate_s = |s: f64| {
+        setup_s.rate(
+            &output_contact(geo, r, omega_r, s),
+            &output_contact_rate(geo, r, omega_r),
+        )
+    };
     let output_eval = |s: f64| -> (ContactState, Traction) {
         let st = state_s(s);
         (st, traction(lub, &st, rule))
     };
     let mut last_out = Recent::default();
-    let mut g_out = |s: f64| {
-        let (_, tr) = output_eval(s);
-        last_out.push(s, tr);
-        geo.r_r * (tr.fx * cphi_s + tr.fy * sphi_s) + h_over_r * tr.mz - drive
+    let mut g_out = |s: f64, with_slope: bool| {
+        let (tr, dtr) = evaluate(lub, rule, state_s(s), with_slope.then(|| rate_s(s)));
+        last_out.push(s, tr, dtr);
+        let roll = |t: &Traction| geo.r_r * (t.fx * cphi_s + t.fy * sphi_s) + h_over_r * t.mz;
+        (roll(&tr) - drive, roll(&dtr))
     };
     let scale = geo.r_r * (tr_e.fx.abs() + tr_e.fy.abs()) + h_over_r * tr_e.mz.abs() + t_bl;
     // Both contacts carry about the same traction: the input slip (and the input balance's
@@ -997,29 +1264,42 @@ fn solve_with_geometry(
     (res, next)
 }
 
-/// The last two traction evaluations of a balance (slip, traction), newest last.
+/// Eq. 17 at a state, and its rate along `rate` where one is given (zero otherwise).
+fn evaluate(lub: &Lubricant, rule: &Rule, st: ContactState, rate: Option<StateRate>) -> (Traction, Traction) {
+    match rate {
+        Some(r) => traction_rate(lub, &st, &r, rule),
+        None => (traction(lub, &st, rule), Traction::default()),
+    }
+}
+
+/// The last two traction evaluations of a balance (slip, traction, its rate), newest last.
 #[derive(Debug, Clone, Copy)]
-struct Recent([(f64, Traction); 2]);
+struct Recent([(f64, Traction, Traction); 2]);
 
 impl Default for Recent {
     fn default() -> Self {
-        Recent([(f64::NAN, Traction::default()); 2])
+        Recent([(f64::NAN, Traction::default(), Traction::default()); 2])
     }
 }
 
 impl Recent {
-    fn push(&mut self, s: f64, tr: Traction) {
-        self.0 = [self.0[1], (s, tr)];
+    fn push(&mut self, s: f64, tr: Traction, dtr: Traction) {
+        self.0 = [self.0[1], (s, tr, dtr)];
     }
 
-    fn get(&self, s: f64) -> Option<Traction> {
-        self.0.iter().rev().find(|(x, _)| *x == s).map(|(_, t)| *t)
+    fn get(&self, s: f64) -> Option<(Traction, Traction)> {
+        self.0
+            .iter()
+            .rev()
+            .find(|(x, ..)| *x == s)
+            .map(|(_, t, d)| (*t, *d))
     }
 
-    /// The contact state and traction at a balance's root: the evaluation there, or, where
-    /// the root is a secant finish ([`secant_finish`]), the traction interpolated linearly
-    /// between the two evaluations (the state itself evaluated at the root: it takes no
-    /// integral); a fresh evaluation (counted) where neither is at hand.
+    /// The contact state and traction at a balance's root: the evaluation there; where the
+    /// root is a secant finish ([`secant_finish`]), the traction interpolated linearly
+    /// between the two evaluations; where it is a Newton finish ([`root_newton`]), the
+    /// traction stepped along its rate from the last evaluation (the state itself evaluated at
+    /// the root: it takes no integral); a fresh evaluation (counted) where none is at hand.
     fn recall(
         &self,
         root: &Root,
@@ -1028,20 +1308,41 @@ impl Recent {
         evals: &mut u32,
     ) -> (ContactState, Traction) {
         let s = root.x;
-        if let Some((a, b)) = root.between {
-            if let (Some(ta), Some(tb)) = (self.get(a), self.get(b)) {
-                let w = (s - a) / (b - a);
-                let lerp = |p: f64, q: f64| p + w * (q - p);
-                let tr = Traction {
-                    fx: lerp(ta.fx, tb.fx),
-                    fy: lerp(ta.fy, tb.fy),
-                    mz: lerp(ta.mz, tb.mz),
-                };
-                return (state(s), tr);
+        let line = |t: Traction, d: Traction, k: f64| Traction {
+            fx: t.fx + k * d.fx,
+            fy: t.fy + k * d.fy,
+            mz: t.mz + k * d.mz,
+        };
+        match root.finish {
+            Finish::Secant(a, b) => {
+                if let (Some((ta, _)), Some((tb, _))) = (self.get(a), self.get(b)) {
+                    let diff = Traction {
+                        fx: tb.fx - ta.fx,
+                        fy: tb.fy - ta.fy,
+                        mz: tb.mz - ta.mz,
+                    };
+                    return (state(s), line(ta, diff, (s - a) / (b - a)));
+                }
             }
-        }
-        if let Some(tr) = self.get(s) {
-            return (state(s), tr);
+            Finish::Taylor(b) => {
+                // Along the rate consistent with the last two evaluations, as the search's
+                // model slope: the secant plus half the change of their rates.
+                let [(a, ta, da), (xb, tb, db)] = self.0;
+                if xb == b && a.is_finite() && a != b {
+                    let k = 1.0 / (b - a);
+                    let rate = Traction {
+                        fx: (tb.fx - ta.fx) * k + 0.5 * (db.fx - da.fx),
+                        fy: (tb.fy - ta.fy) * k + 0.5 * (db.fy - da.fy),
+                        mz: (tb.mz - ta.mz) * k + 0.5 * (db.mz - da.mz),
+                    };
+                    return (state(s), line(tb, rate, s - b));
+                }
+            }
+            Finish::Evaluated => {
+                if let Some((tr, _)) = self.get(s) {
+                    return (state(s), tr);
+                }
+            }
         }
         *evals += 1;
         eval(s)

@@ -81,3 +81,84 @@ pub fn output_contact(
         mean_speed: 0.5 * (u_disk + u_roller),
     }
 }
+
+/// The rate d/ds_in of [`input_contact`] (every field, per unit input slip). The kinematics
+/// are affine in the slip, so the rate is the difference of the values at s = 1 and s = 0
+/// (tests hold the affinity).
+pub fn input_contact_rate(geo: &CavityGeometry, cavity_radius: f64, omega_e: f64) -> ContactKinematics {
+    difference(
+        &input_contact(geo, cavity_radius, omega_e, 1.0),
+        &input_contact(geo, cavity_radius, omega_e, 0.0),
+    )
+}
+
+/// The rate d/ds_out of [`output_contact`] at a fixed roller speed, as [`input_contact_rate`].
+pub fn output_contact_rate(geo: &CavityGeometry, cavity_radius: f64, omega_r: f64) -> ContactKinematics {
+    difference(
+        &output_contact(geo, cavity_radius, omega_r, 1.0),
+        &output_contact(geo, cavity_radius, omega_r, 0.0),
+    )
+}
+
+fn difference(a: &ContactKinematics, b: &ContactKinematics) -> ContactKinematics {
+    ContactKinematics {
+        v_slip: a.v_slip - b.v_slip,
+        v_side: a.v_side - b.v_side,
+        omega_spin: a.omega_spin - b.omega_spin,
+        driver_speed: a.driver_speed - b.driver_speed,
+        mean_speed: a.mean_speed - b.mean_speed,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::Design;
+    use crate::physics::geometry::{cavity_geometry, Attitude};
+
+    /// The rates are exact only if the kinematics are affine in the slip: every field at any
+    /// slip must be its value at 0 plus the slip times the rate.
+    #[test]
+    fn contact_kinematics_are_affine_in_the_slip() {
+        let d = Design::default();
+        let r = d.geometry.cavity_radius;
+        for theta in [-0.4, 0.0, 0.3] {
+            let geo = cavity_geometry(
+                &d,
+                Attitude {
+                    theta,
+                    alpha: 0.002,
+                    beta: -0.001,
+                },
+            )
+            .unwrap();
+            let (omega_e, omega_r) = (300.0, 410.0);
+            let cases: [(&dyn Fn(f64) -> ContactKinematics, ContactKinematics); 2] = [
+                (
+                    &|s| input_contact(&geo, r, omega_e, s),
+                    input_contact_rate(&geo, r, omega_e),
+                ),
+                (
+                    &|s| output_contact(&geo, r, omega_r, s),
+                    output_contact_rate(&geo, r, omega_r),
+                ),
+            ];
+            for (kin, rate) in cases {
+                let k0 = kin(0.0);
+                for s in [-0.6, 1e-3, 0.02, 0.7] {
+                    let k = kin(s);
+                    let pairs = [
+                        (k.v_slip, k0.v_slip + s * rate.v_slip, rate.v_slip),
+                        (k.v_side, k0.v_side + s * rate.v_side, rate.v_side),
+                        (k.omega_spin, k0.omega_spin + s * rate.omega_spin, rate.omega_spin),
+                        (k.mean_speed, k0.mean_speed + s * rate.mean_speed, rate.mean_speed),
+                    ];
+                    for (i, (a, b, scale)) in pairs.into_iter().enumerate() {
+                        let tol = 1e-12 * (a.abs() + b.abs() + scale.abs());
+                        assert!((a - b).abs() <= tol, "θ {theta} s {s} field {i}: {a} vs {b}");
+                    }
+                }
+            }
+        }
+    }
+}
