@@ -1,3 +1,5 @@
+// serde_json::json! of `tcvt bench --json` (one flat object of ~40 fields) needs more than 128.
+#![recursion_limit = "256"]
 //! The `tcvt` command line. SI units everywhere unless a flag names its unit
 //! (`--theta-deg`, `--speed-kmh`).
 

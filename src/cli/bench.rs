@@ -181,6 +181,13 @@ struct CpuFigures {
     solves_all: f64,
     /// Mean traction evaluations per cavity solve over the solve benchmark's points.
     evaluations_per_solve: f64,
+    /// Integrals/s with the slip rate (`traction_rate`, the Newton search's evaluation), one
+    /// thread, on the same states.
+    rate_integrals_1: f64,
+    /// Solves/s and evaluations per solve of the derivative-free guided search (the one
+    /// the GPU runs) on the same points, one thread, for the in-run ratio.
+    guided_solves_1: f64,
+    guided_evaluations_per_solve: f64,
 }
 
 fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64) -> CpuFigures {
@@ -210,7 +217,26 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             std::hint::black_box(traction_scalar(lub, s, rule));
         }
     });
+    let rate = tcvt::physics::traction::StateRate {
+        v_slip: 1.0,
+        v_side: 0.3,
+        omega_spin: 20.0,
+        ln_film: -0.3,
+    };
+    let rate_integrals_1 = measure(budget, states.len(), || {
+        for s in states {
+            std::hint::black_box(tcvt::physics::traction::traction_rate(lub, s, &rate, rule));
+        }
+    });
     let solve_jobs = bench_jobs(32);
+    let guided = SolverConfig {
+        search: tcvt::physics::Search::Guided,
+        ..cfg.clone()
+    };
+    let guided_solves_1 = measure(budget, solve_jobs.len(), || {
+        std::hint::black_box(solve_cpu_serial(designs, &solve_jobs, &guided));
+    });
+    let guided_evaluations_per_solve = tcvt::batch::mean_evaluations(designs, &solve_jobs, &guided);
     let solves_1 = measure(budget, solve_jobs.len(), || {
         std::hint::black_box(solve_cpu_serial(designs, &solve_jobs, cfg));
     });
@@ -221,6 +247,9 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     let evaluations_per_solve = tcvt::batch::mean_evaluations(designs, &solve_jobs, cfg);
     CpuFigures {
         evaluations_per_solve,
+        rate_integrals_1,
+        guided_solves_1,
+        guided_evaluations_per_solve,
         integral_rel_error,
         traction_path: level.map_or("scalar", traction_simd::Level::name),
         nodes_1,
@@ -367,6 +396,10 @@ impl Report {
             "gpu_evaluations_per_solve": g.evaluations_per_solve,
             "cpu_evaluations_per_solve_on_gpu_points": g.cpu_evaluations_same_points,
             "evaluations_per_solve": c.evaluations_per_solve,
+            "cpu1_rate_integrals_per_s": c.rate_integrals_1,
+            "cpu1_guided_solves_per_s": c.guided_solves_1,
+            "guided_evaluations_per_solve": c.guided_evaluations_per_solve,
+            "cpu1_newton_over_guided_solves": c.solves_1 / c.guided_solves_1,
             "launch_exact_evaluations_per_solve": lexact.cavity_evaluations as f64 / lexact.cavity_solves.max(1) as f64,
             "gpu_over_cpu_all_integrals": ratio(g.integrals, Some(c.integrals_all)),
             "gpu_over_cpu_all_solves": ratio(g.solves, Some(c.solves_all)),
@@ -430,6 +463,16 @@ impl Report {
             "-".into(),
         );
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
+        println!(
+            "newton search (the cpu default): {:.2} evaluations per solve, integrals with the slip rate {} /s \
+             ({:.2}x plain); guided (derivative-free, the gpu's): {:.2} evaluations, {} solves/s; newton/guided solves {:.2}",
+            c.evaluations_per_solve,
+            fmt(Some(c.rate_integrals_1)),
+            c.rate_integrals_1 / c.integrals_1,
+            c.guided_evaluations_per_solve,
+            fmt(Some(c.guided_solves_1)),
+            c.solves_1 / c.guided_solves_1
+        );
         println!(
             "traction evaluations per solve: cpu {:.2} (its 32 timed points); on the gpu's {} points gpu {} cpu {}",
             c.evaluations_per_solve,
