@@ -1,12 +1,13 @@
-//! Traction evaluations per cavity solve, guided search (the default) against the bracketed
-//! reference search it replaced (`physics::Search::Bracketed`), on the CPU backend:
+//! Traction evaluations per cavity solve, the Newton search (the CPU default) and the guided
+//! one against the bracketed reference search they replaced (`physics::Search::Bracketed`),
+//! on the CPU backend (`-- newton`: the Newton search alone):
 //! `cargo run --release --example evaluations`. Point sets: the built-in default sweep's map
 //! points (its `maps` table), the vehicle cavity maps of its launches, and the paper's three
 //! launches on the exact cavity model (dt 0.05 s, as `tcvt accel --cavity exact`). Prints
 //! one markdown row per set, with the launches' largest summary change between the searches.
 
 use std::time::Instant;
-use tcvt::batch::{evaluations_per_solve, solve_cpu, Job, Solver};
+use tcvt::batch::{coarse_evaluations_per_solve, evaluations_per_solve, solve_cpu, Job, Solver};
 use tcvt::physics::{OperatingPoint, Search, SolverConfig};
 use tcvt::sweep::default_spec;
 use tcvt::sweep::runner::launch_case;
@@ -38,14 +39,21 @@ fn searches() -> Vec<(&'static str, SolverConfig)> {
 }
 
 fn main() -> anyhow::Result<()> {
-    // `-- points`, `-- maps`, `-- launches`: only those sets (default: all); `-- guided`:
-    // only the guided search.
+    // `-- points`, `-- maps`, `-- launches`: only those sets (default: all); `-- newton`:
+    // only the Newton search.
     let only: Vec<String> = std::env::args().skip(1).filter(|a| a != "newton").collect();
     let want = |s: &str| only.is_empty() || only.iter().any(|o| o == s);
     let spec = default_spec()?;
     let gens: Vec<_> = (0..spec.total).map(|i| spec.design(i)).collect();
-    println!("| point set | search | solves | evaluations per solve | seconds |");
-    println!("|---|---|---|---|---|");
+    println!("| point set | search | solves | evaluations per solve | on the coarse rule | in full-rule nodes | seconds |");
+    println!("|---|---|---|---|---|---|---|");
+    // A coarse evaluation in full-rule integrals, by nodes.
+    let w = {
+        let c = SolverConfig::default();
+        c.coarse_rule
+            .as_ref()
+            .map_or(0.0, |r| r.nodes() as f64 / c.rule.nodes() as f64)
+    };
 
     // 1. The default sweep's map points (one job per reachable design × point; designs that
     //    share a cavity share its points, as the sweep's runner does).
@@ -70,10 +78,11 @@ fn main() -> anyhow::Result<()> {
         let t = Instant::now();
         let rows = solve_cpu(&designs, &jobs, &cfg);
         let s = t.elapsed().as_secs_f64();
+        let (e, c) = (evaluations_per_solve(&rows), coarse_evaluations_per_solve(&rows));
         println!(
-            "| default sweep, map points | {name} | {} | {:.2} | {s:.2} |",
+            "| default sweep, map points | {name} | {} | {e:.2} | {c:.2} | {:.2} | {s:.2} |",
             rows.len(),
-            evaluations_per_solve(&rows)
+            e + w * c
         );
     }
 
@@ -95,10 +104,15 @@ fn main() -> anyhow::Result<()> {
         }
         let solves: u64 = uniq.iter().map(|m| m.solves()).sum();
         let evals: u64 = uniq.iter().map(|m| m.evaluations()).sum();
+        let coarse: u64 = uniq.iter().map(|m| m.coarse_evaluations()).sum();
+        let (e, c) = (
+            evals as f64 / solves.max(1) as f64,
+            coarse as f64 / solves.max(1) as f64,
+        );
         println!(
-            "| default sweep, {} vehicle cavity maps | {name} | {solves} | {:.2} | {s:.2} |",
+            "| default sweep, {} vehicle cavity maps | {name} | {solves} | {e:.2} | {c:.2} | {:.2} | {s:.2} |",
             uniq.len(),
-            evals as f64 / solves.max(1) as f64
+            e + w * c
         );
     }
 
@@ -115,8 +129,10 @@ fn main() -> anyhow::Result<()> {
         let s = t.elapsed().as_secs_f64();
         let solves: u64 = out.iter().map(|o| o.summary.cavity_solves).sum();
         let evals: u64 = out.iter().map(|o| o.cavity_evaluations).sum();
+        // Warm-started from the previous step: only a case's first solve is cold (its coarse
+        // evaluations are not counted by the launch).
         println!(
-            "| paper's 3 launches, exact | {name} | {solves} | {:.2} | {s:.2} |",
+            "| paper's 3 launches, exact | {name} | {solves} | {:.2} | – | – | {s:.2} |",
             evals as f64 / solves.max(1) as f64
         );
         summaries.push(out);

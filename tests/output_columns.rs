@@ -135,6 +135,7 @@ fn cavity(d: &mut Distinct) -> CavityResult {
         input: contact(d),
         output: contact(d),
         evaluations: d.count() as u32,
+        coarse_evaluations: d.count() as u32,
         warnings: d.count() as u32,
     }
 }

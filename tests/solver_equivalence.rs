@@ -39,6 +39,17 @@ fn cfg() -> SolverConfig {
     }
 }
 
+/// A point set's cost per solve in integrals on the solver's rule: its evaluations plus
+/// those on the coarse rule weighted by the two rules' nodes.
+fn cost(results: &[CavityResult]) -> f64 {
+    let c = cfg();
+    let w = c
+        .coarse_rule
+        .as_ref()
+        .map_or(0.0, |r| r.nodes() as f64 / c.rule.nodes() as f64);
+    evaluations_per_solve(results) + w * tcvt::batch::coarse_evaluations_per_solve(results)
+}
+
 fn rel(a: f64, b: f64, floor: f64) -> f64 {
     let d = (a - b).abs();
     if d == 0.0 {
@@ -158,10 +169,17 @@ fn newton_search_matches_the_bracketed_one() {
         evaluations_per_solve(&guided),
         evaluations_per_solve(&new),
     );
-    eprintln!("evaluations per solve: bracketed {e_old:.2}, guided {e_guided:.2}, newton {e_new:.2}");
+    let coarse = tcvt::batch::coarse_evaluations_per_solve(&new);
+    eprintln!(
+        "evaluations per solve: bracketed {e_old:.2}, guided {e_guided:.2}, newton {e_new:.2} \
+         and {coarse:.2} on the coarse rule"
+    );
+    // The cold search starts from its coarse phase (so the comparison covers it).
+    assert!(coarse > 1.0, "{coarse:.2} coarse evaluations per solve");
     assert!(
-        e_new < 0.9 * e_guided,
-        "the newton search takes {e_new:.2} evaluations, the guided one {e_guided:.2}"
+        cost(&new) < 0.9 * e_guided,
+        "the newton search costs {:.2} integrals per solve ({e_new:.2} evaluations), the guided one {e_guided:.2}",
+        cost(&new)
     );
 }
 
@@ -207,14 +225,26 @@ fn warm_starts_match_cold_solves() {
         .map(|j| solve_from(&designs[j.design as usize], &j.point, &cfg, Some(&wild)).0)
         .collect();
     assert_same("warm (wild guess) against cold", jobs, cold, &far);
+    // The neighbour taken as near (as a launch's previous step is): no coarse phase.
+    let near: Vec<CavityResult> = jobs
+        .par_iter()
+        .zip(guesses)
+        .map(|(j, g)| {
+            let g = g.map(|g| SlipGuess { near: true, ..g });
+            solve_from(&designs[j.design as usize], &j.point, &cfg, g.as_ref()).0
+        })
+        .collect();
+    assert_same("warm (neighbour taken as near) against cold", jobs, cold, &near);
     eprintln!(
-        "evaluations per solve: cold {:.2}, from the neighbour {:.2}, its slips alone {:.2}, wild {:.2}",
-        evaluations_per_solve(cold),
-        evaluations_per_solve(&warm),
-        evaluations_per_solve(&slips_only),
-        evaluations_per_solve(&far)
+        "integrals per solve (coarse ones by nodes): cold {:.2}, from the neighbour {:.2}, \
+         its slips alone {:.2}, wild {:.2}, near {:.2}",
+        cost(cold),
+        cost(&warm),
+        cost(&slips_only),
+        cost(&far),
+        cost(&near)
     );
-    assert!(evaluations_per_solve(&warm[..POINTS / 4]) < evaluations_per_solve(cold));
+    assert!(cost(&warm[..POINTS / 4]) < cost(cold));
 }
 
 /// Failed on 6 of 2,000 points (ratio up to 5.6e-5 off) before the traction quadrature's weak
@@ -243,9 +273,9 @@ fn chained_map_lines_match_cold_solves() {
     let chained = solve_cpu_chains(&designs, &jobs, 16, &cfg);
     assert_same("chained lines against cold", &jobs, &cold, &chained);
     eprintln!(
-        "evaluations per solve: cold {:.2}, chained {:.2}",
-        evaluations_per_solve(&cold),
-        evaluations_per_solve(&chained)
+        "integrals per solve (coarse ones by nodes): cold {:.2}, chained {:.2}",
+        cost(&cold),
+        cost(&chained)
     );
-    assert!(evaluations_per_solve(&chained) < evaluations_per_solve(&cold));
+    assert!(cost(&chained) < cost(&cold));
 }

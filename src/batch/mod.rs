@@ -387,6 +387,15 @@ pub fn evaluations_per_solve(results: &[CavityResult]) -> f64 {
     results.iter().map(|r| r.evaluations as f64).sum::<f64>() / results.len() as f64
 }
 
+/// Mean evaluations per solve on the coarse rule (`SolverConfig::coarse_rule`) over
+/// `results` (0 for none).
+pub fn coarse_evaluations_per_solve(results: &[CavityResult]) -> f64 {
+    if results.is_empty() {
+        return 0.0;
+    }
+    results.iter().map(|r| r.coarse_evaluations as f64).sum::<f64>() / results.len() as f64
+}
+
 /// [`evaluations_per_solve`] of `jobs` solved cold on the CPU path (each job on its own,
 /// as [`solve_cpu`] does).
 pub fn mean_evaluations(designs: &[Design], jobs: &[Job], cfg: &SolverConfig) -> f64 {

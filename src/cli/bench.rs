@@ -179,8 +179,10 @@ struct CpuFigures {
     integrals_all: f64,
     solves_1: f64,
     solves_all: f64,
-    /// Mean traction evaluations per cavity solve over the solve benchmark's points.
+    /// Mean traction evaluations per cavity solve over the solve benchmark's points, and
+    /// those on the coarse rule (`SolverConfig::coarse_rule`).
     evaluations_per_solve: f64,
+    coarse_evaluations_per_solve: f64,
     /// Integrals/s with the slip rate (`traction_rate`, the Newton search's evaluation), one
     /// thread, on the same states.
     rate_integrals_1: f64,
@@ -244,9 +246,12 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     let solves_all = measure(budget, solve_jobs_all.len(), || {
         std::hint::black_box(solve_cpu(designs, &solve_jobs_all, cfg));
     });
-    let evaluations_per_solve = tcvt::batch::mean_evaluations(designs, &solve_jobs, cfg);
+    let rows = solve_cpu(designs, &solve_jobs, cfg);
+    let evaluations_per_solve = tcvt::batch::evaluations_per_solve(&rows);
+    let coarse_evaluations_per_solve = tcvt::batch::coarse_evaluations_per_solve(&rows);
     CpuFigures {
         evaluations_per_solve,
+        coarse_evaluations_per_solve,
         rate_integrals_1,
         guided_solves_1,
         guided_evaluations_per_solve,
@@ -396,6 +401,7 @@ impl Report {
             "gpu_evaluations_per_solve": g.evaluations_per_solve,
             "cpu_evaluations_per_solve_on_gpu_points": g.cpu_evaluations_same_points,
             "evaluations_per_solve": c.evaluations_per_solve,
+            "coarse_evaluations_per_solve": c.coarse_evaluations_per_solve,
             "cpu1_rate_integrals_per_s": c.rate_integrals_1,
             "cpu1_guided_solves_per_s": c.guided_solves_1,
             "guided_evaluations_per_solve": c.guided_evaluations_per_solve,
@@ -464,9 +470,10 @@ impl Report {
         );
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
         println!(
-            "newton search (the cpu default): {:.2} evaluations per solve, integrals with the slip rate {} /s \
+            "newton search (the cpu default): {:.2} evaluations per solve and {:.2} on the coarse rule, integrals with the slip rate {} /s \
              ({:.2}x plain); guided (derivative-free, the gpu's): {:.2} evaluations, {} solves/s; newton/guided solves {:.2}",
             c.evaluations_per_solve,
+            c.coarse_evaluations_per_solve,
             fmt(Some(c.rate_integrals_1)),
             c.rate_integrals_1 / c.integrals_1,
             c.guided_evaluations_per_solve,

@@ -397,6 +397,7 @@ impl CavityOut {
             input: self.input.widen(),
             output: self.output.widen(),
             evaluations: self.evaluations,
+            coarse_evaluations: 0,
             warnings: self.warnings,
         })
     }

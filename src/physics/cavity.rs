@@ -226,8 +226,11 @@ pub struct CavityResult {
     pub losses: Losses,
     pub input: ContactResult,
     pub output: ContactResult,
-    /// Traction-integral evaluations the solve used.
+    /// Traction-integral evaluations the solve used, on the solver's rule.
     pub evaluations: u32,
+    /// Evaluations on the coarse rule (a cold Newton search's first phase,
+    /// `SolverConfig::coarse_rule`), each a quarter of one on the default rule.
+    pub coarse_evaluations: u32,
     /// Soft validity warnings (physics::validity::warning bits; a list of names in JSON).
     #[serde(serialize_with = "super::validity::serialize_warnings")]
     pub warnings: u32,
@@ -251,7 +254,21 @@ pub struct SolverConfig {
     pub max_iter: u32,
     /// How the balances are searched (the default; the bracketed one is the reference).
     pub search: Search,
+    /// The rule on which a cold Newton search first locates each balance's root (to
+    /// [`COARSE_RTOL`] of its load), so that the search on `rule` starts close to it: the
+    /// default [`COARSE_RULE`] costs a quarter of an integral on the default rule. None: the
+    /// search starts on `rule` from the built-in guesses. It moves only the start: the root is
+    /// `rule`'s to `rtol` (tests/solver_equivalence.rs).
+    pub coarse_rule: Option<Rule>,
 }
+
+/// The default coarse rule (`SolverConfig::coarse_rule`): 32 × 12 = 384 nodes, within
+/// 5.3e-4 of the traction capacity on the convergence states (README), against 1536 nodes.
+pub const COARSE_RULE: (usize, usize) = (32, 12);
+
+/// The residual, relative to the load, to which a cold Newton search solves a balance on
+/// the coarse rule before it goes on on the solver's rule.
+pub const COARSE_RTOL: f64 = 1e-4;
 
 impl Default for SolverConfig {
     fn default() -> Self {
@@ -260,6 +277,7 @@ impl Default for SolverConfig {
             rtol: 1e-11,
             max_iter: 80,
             search: Search::default(),
+            coarse_rule: Some(Rule::new(COARSE_RULE.0, COARSE_RULE.1)),
         }
     }
 }
@@ -456,6 +474,13 @@ pub struct SlipGuess {
     pub slip_out: f64,
     pub rel_slope_in: f64,
     pub rel_slope_out: f64,
+    /// The guess is the same point's a small step away (a launch's previous step or
+    /// iteration): the Newton search starts on the solver's rule at once. Otherwise (a map
+    /// line's next torque node, any other neighbour) it first locates the root on the coarse
+    /// rule from the guess, as a cold solve does: from a neighbour 1.25× the torque away that
+    /// took 5.9 evaluations per solve against 3.7 and 5.8 coarse ones cold
+    /// (tests/solver_equivalence.rs).
+    pub near: bool,
 }
 
 impl SlipGuess {
@@ -466,6 +491,7 @@ impl SlipGuess {
             slip_out,
             rel_slope_in: f64::NAN,
             rel_slope_out: f64::NAN,
+            near: false,
         }
     }
 
@@ -1022,7 +1048,7 @@ fn solve_method(
 /// when asked (the Newton search), its slope d/ds (else anything); its load is `f + offset`.
 #[allow(clippy::too_many_arguments)]
 fn balance(
-    mut f: impl FnMut(f64, bool) -> (f64, f64),
+    mut f: impl FnMut(f64, bool, bool) -> (f64, f64),
     method: Method,
     guess: f64,
     rel_slope: f64,
@@ -1033,7 +1059,7 @@ fn balance(
     let mut evals = 0;
     let mut value = |s: f64| {
         evals += 1;
-        f(s, false).0
+        f(s, false, false).0
     };
     match method {
         Method::Bracketed => {
@@ -1061,14 +1087,34 @@ fn balance(
             );
             r.map_err(|e| (e, evals))
         }
-        Method::Newton(_) => {
+        Method::Newton(g) => {
+            let mut start = guess;
+            // A search that is cold, or starts from a guess not near, first finds the root of
+            // the balance on the coarse rule, to COARSE_RTOL of the load: the start of the
+            // search on the rule itself.
+            if cfg.coarse_rule.is_some() && !g.is_some_and(|g| g.near) {
+                let r = root_newton(
+                    |s| f(s, true, true),
+                    guess,
+                    offset,
+                    S_MIN,
+                    S_MAX,
+                    (COARSE_RTOL * offset.abs()).max(ftol),
+                    cfg.max_iter,
+                );
+                match r {
+                    Ok(r) => start = r.x,
+                    Err(BracketError::TooHigh) => start = S_MAX,
+                    Err(_) => {}
+                }
+            }
             let mut n = 0;
             let r = root_newton(
                 |s| {
                     n += 1;
-                    f(s, true)
+                    f(s, true, false)
                 },
-                guess,
+                start,
                 offset,
                 S_MIN,
                 S_MAX,
@@ -1111,6 +1157,7 @@ fn solve_with_geometry(
     let (cphi_s, sphi_s) = (geo.output.phi.cos(), geo.output.phi.sin());
     let h_over_r = geo.h / r;
     let mut evals = 0u32;
+    let coarse_evals = std::cell::Cell::new(0u32);
 
     // 1. Input disk torque per roller: Y_E F_S,E + M_S,E z_E,X. In reverse flow (target < 0)
     // the same balances hold with the slips negative: the roller overruns the input disk and
@@ -1134,9 +1181,18 @@ fn solve_with_geometry(
     // The last evaluations are kept: the root finder returns the point it evaluated last, or
     // one it reached from the last two without evaluating.
     let mut last_in = Recent::default();
-    let mut f_in = |s: f64, with_slope: bool| {
-        let (tr, dtr) = evaluate(lub, rule, state_e(s), with_slope.then(|| rate_e(s)));
-        last_in.push(s, tr, dtr);
+    let mut f_in = |s: f64, with_slope: bool, coarse: bool| {
+        let on = if coarse {
+            cfg.coarse_rule.as_ref().unwrap_or(rule)
+        } else {
+            rule
+        };
+        let (tr, dtr) = evaluate(lub, on, state_e(s), with_slope.then(|| rate_e(s)));
+        if coarse {
+            coarse_evals.set(coarse_evals.get() + 1);
+        } else {
+            last_in.push(s, tr, dtr);
+        }
         (y_e * tr.fx + tr.mz * zex - target, y_e * dtr.fx + dtr.mz * zex)
     };
     let warm = method.guess();
@@ -1154,6 +1210,7 @@ fn solve_with_geometry(
         Err((e, n)) => {
             res.status = e.status(reverse);
             res.evaluations = evals + n;
+            res.coarse_evaluations = coarse_evals.get();
             return (res, None);
         }
     };
@@ -1176,9 +1233,18 @@ fn solve_with_geometry(
         (st, traction(lub, &st, rule))
     };
     let mut last_out = Recent::default();
-    let mut g_out = |s: f64, with_slope: bool| {
-        let (tr, dtr) = evaluate(lub, rule, state_s(s), with_slope.then(|| rate_s(s)));
-        last_out.push(s, tr, dtr);
+    let mut g_out = |s: f64, with_slope: bool, coarse: bool| {
+        let on = if coarse {
+            cfg.coarse_rule.as_ref().unwrap_or(rule)
+        } else {
+            rule
+        };
+        let (tr, dtr) = evaluate(lub, on, state_s(s), with_slope.then(|| rate_s(s)));
+        if coarse {
+            coarse_evals.set(coarse_evals.get() + 1);
+        } else {
+            last_out.push(s, tr, dtr);
+        }
         let roll = |t: &Traction| geo.r_r * (t.fx * cphi_s + t.fy * sphi_s) + h_over_r * t.mz;
         (roll(&tr) - drive, roll(&dtr))
     };
@@ -1203,6 +1269,7 @@ fn solve_with_geometry(
         Err((e, n)) => {
             res.status = e.status(reverse);
             res.evaluations = evals + n;
+            res.coarse_evaluations = coarse_evals.get();
             return (res, None);
         }
     };
@@ -1244,6 +1311,7 @@ fn solve_with_geometry(
     res.input = contact_result(&setup_e, &st_e, &tr_e, geo.input.height(), geo.input.phi);
     res.output = contact_result(&setup_s, &st_s, &tr_s, geo.output.height(), geo.output.phi);
     res.evaluations = evals;
+    res.coarse_evaluations = coarse_evals.get();
     res.status = if !(ok_in && ok_out) {
         Status::NotConverged
     } else if flow * res.output_power <= 0.0 {
@@ -1260,6 +1328,7 @@ fn solve_with_geometry(
         } else {
             f64::NAN
         },
+        near: false,
     });
     (res, next)
 }

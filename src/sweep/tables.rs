@@ -655,8 +655,14 @@ pub fn map_columns() -> &'static Table<Maps> {
             Column::u32(
                 "evaluations",
                 "-",
-                "traction-integral evaluations of the solve",
+                "traction-integral evaluations of the solve on the solver's rule",
                 |r: &MapRow| r.result.evaluations,
+            ),
+            Column::u32(
+                "coarse_evaluations",
+                "-",
+                "traction-integral evaluations of the solve on the coarse rule (the Newton search's first phase, 384 nodes)",
+                |r: &MapRow| r.result.coarse_evaluations,
             ),
         ])
     })

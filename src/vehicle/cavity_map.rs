@@ -248,8 +248,10 @@ pub struct CavityMap {
     nodes: Vec<Node>,
     herm: Vec<Hermite>,
     solves: u64,
-    /// Traction evaluations of those solves (CPU backend; the GPU reports its own count).
+    /// Traction evaluations of those solves (CPU backend; the GPU reports its own count),
+    /// and those on the coarse rule (a cold Newton search's first phase, a quarter each).
     evaluations: u64,
+    coarse_evaluations: u64,
     /// +1 on the driving branch, −1 on the reverse branch (its lines, nodes and Hermite data
     /// are of the solves at −T; see the module doc).
     sign: f64,
@@ -357,7 +359,7 @@ impl CavityMap {
             .collect();
         let n_lines = N_RATIO * N_SPEED;
         let mut solves = vec![0u64; branches.len()];
-        let mut evaluations = vec![0u64; branches.len()];
+        let mut evaluations = vec![(0u64, 0u64); branches.len()];
         let point = |(m, sign): (usize, f64), l: usize, t: f64| OperatingPoint {
             theta: axes[m].theta[l / N_SPEED],
             alpha: 0.0,
@@ -426,10 +428,10 @@ impl CavityMap {
             };
             let mut at = 0;
             for (m, l, ts) in probes {
-                evaluations[m] += res[at..at + ts.len()]
-                    .iter()
-                    .map(|r| r.evaluations as u64)
-                    .sum::<u64>();
+                for r in &res[at..at + ts.len()] {
+                    evaluations[m].0 += r.evaluations as u64;
+                    evaluations[m].1 += r.coarse_evaluations as u64;
+                }
                 let st: Vec<Status> = res[at..at + ts.len()].iter().map(|r| r.status).collect();
                 at += ts.len();
                 narrow(&mut brackets[m][l], &ts, &st, round == 0);
@@ -458,7 +460,11 @@ impl CavityMap {
             .enumerate()
             .map(|(bi, (&(m, sign), br))| {
                 let rows = &res[bi * per..(bi + 1) * per];
-                let evals = evaluations[bi] + rows.iter().map(|x| x.evaluations as u64).sum::<u64>();
+                let mut evals = evaluations[bi];
+                for x in rows {
+                    evals.0 += x.evaluations as u64;
+                    evals.1 += x.coarse_evaluations as u64;
+                }
                 CavityMap::assemble(&requests[m], axes[m].clone(), br, rows, (solves[bi], evals), sign)
             })
             .collect();
@@ -470,6 +476,7 @@ impl CavityMap {
             } else if let Some(fwd) = maps.last_mut() {
                 fwd.solves += map.solves;
                 fwd.evaluations += map.evaluations;
+                fwd.coarse_evaluations += map.coarse_evaluations;
                 fwd.reverse = Some(Box::new(map));
             }
         }
@@ -481,7 +488,7 @@ impl CavityMap {
         a: Axes,
         br: &[Bracket],
         res: &[CavityResult],
-        (solves, evaluations): (u64, u64),
+        (solves, (evaluations, coarse_evaluations)): (u64, (u64, u64)),
         sign: f64,
     ) -> CavityMap {
         let n_lines = N_RATIO * N_SPEED;
@@ -539,6 +546,7 @@ impl CavityMap {
             herm,
             solves,
             evaluations,
+            coarse_evaluations,
             sign,
             reverse: None,
         }
@@ -567,6 +575,11 @@ impl CavityMap {
     /// Traction-integral evaluations of [`CavityMap::solves`] (as the backend counts them).
     pub fn evaluations(&self) -> u64 {
         self.evaluations
+    }
+
+    /// Evaluations on the coarse rule of [`CavityMap::solves`] (CPU backend).
+    pub fn coarse_evaluations(&self) -> u64 {
+        self.coarse_evaluations
     }
 
     /// The largest torque into one cavity the map covers [N·m] (beyond it the efficiency

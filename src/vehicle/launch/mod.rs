@@ -438,7 +438,11 @@ fn iterate(
         }
         let mut jobs = Vec::with_capacity(pending.len());
         let guesses: Vec<Option<SlipGuess>> = if WARM_STARTS {
-            pending.iter().map(|&i| runs[i].warm).collect()
+            // The previous step's or iteration's solution: near (no coarse phase).
+            pending
+                .iter()
+                .map(|&i| runs[i].warm.map(|g| SlipGuess { near: true, ..g }))
+                .collect()
         } else {
             Vec::new()
         };
