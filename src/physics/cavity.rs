@@ -655,28 +655,12 @@ fn root_from(
                         finish: Finish::Evaluated,
                     });
                 }
-                let (l, h) = (a.min(b), a.max(b));
-                let mut c = interpolate(&pts);
-                if !(c > l && c < h) {
-                    c = (a * fb - b * fa) / (fb - fa);
-                }
-                // Bisect when the interpolation leaves the bracket or does not shrink the
-                // step to under half the one before last.
-                if !(c > l && c < h) || (c - x).abs() >= 0.5 * steps[0] {
-                    c = 0.5 * (l + h);
-                }
-                c
+                safeguarded(interpolate(&pts), x, (a, fa), (b, fb), steps[0])
             }
             _ => {
                 // Not bracketed: f has one sign at every point so far.
                 let up = fx < 0.0;
-                if (up && x >= s_max) || (!up && x <= s_min) {
-                    return Err(if up {
-                        BracketError::TooHigh
-                    } else {
-                        BracketError::TooLow
-                    });
-                }
+                at_bound(up, x, s_min, s_max)?;
                 let (xp, fp) = pts[1];
                 let s = (fx - fp) / (x - xp);
                 let mut step = if s > 0.0 && s.is_finite() {
@@ -703,6 +687,33 @@ fn root_from(
         slope: f64::NAN,
         finish: Finish::Evaluated,
     })
+}
+
+/// Brent's safeguard of a bracketed step from x to `c`: regula falsi through the bracket's
+/// ends (a, f_a), (b, f_b) where c leaves the bracket, bisection where that leaves it too
+/// or where the step is not under half `step_before_last`.
+fn safeguarded(c: f64, x: f64, (a, fa): (f64, f64), (b, fb): (f64, f64), step_before_last: f64) -> f64 {
+    let (l, h) = (a.min(b), a.max(b));
+    let mut c = c;
+    if !(c > l && c < h) {
+        c = (a * fb - b * fa) / (fb - fa);
+    }
+    if !(c > l && c < h) || (c - x).abs() >= 0.5 * step_before_last {
+        c = 0.5 * (l + h);
+    }
+    c
+}
+
+/// An unbracketed search at a bound of the slip with the balance still of one sign (`up`:
+/// negative): gross slip at s_max, no root below at s_min.
+fn at_bound(up: bool, x: f64, s_min: f64, s_max: f64) -> Result<(), BracketError> {
+    if up && x >= s_max {
+        Err(BracketError::TooHigh)
+    } else if !up && x <= s_min {
+        Err(BracketError::TooLow)
+    } else {
+        Ok(())
+    }
 }
 
 /// The secant root c of the last two points when the balance there is known without
@@ -834,24 +845,11 @@ fn root_newton(
                 if h - l <= 1e-15 * (1.0 + x.abs()) {
                     return Ok(root(x, evals, true, m, Finish::Evaluated));
                 }
-                let mut c = newton;
-                if !(c > l && c < h) {
-                    c = (a * fb - b * fa) / (fb - fa);
-                }
-                if !(c > l && c < h) || (c - x).abs() >= 0.5 * steps[0] {
-                    c = 0.5 * (l + h);
-                }
-                c
+                safeguarded(newton, x, (a, fa), (b, fb), steps[0])
             }
             _ => {
                 let up = fx < 0.0;
-                if (up && x >= s_max) || (!up && x <= s_min) {
-                    return Err(if up {
-                        BracketError::TooHigh
-                    } else {
-                        BracketError::TooLow
-                    });
-                }
+                at_bound(up, x, s_min, s_max)?;
                 let towards = if up { newton > x } else { newton < x };
                 let c = if towards {
                     newton
@@ -1182,17 +1180,13 @@ fn solve_with_geometry(
     // one it reached from the last two without evaluating.
     let mut last_in = Recent::default();
     let mut f_in = |s: f64, with_slope: bool, coarse: bool| {
-        let on = if coarse {
-            cfg.coarse_rule.as_ref().unwrap_or(rule)
-        } else {
-            rule
-        };
-        let (tr, dtr) = evaluate(lub, on, state_e(s), with_slope.then(|| rate_e(s)));
-        if coarse {
-            coarse_evals.set(coarse_evals.get() + 1);
-        } else {
-            last_in.push(s, tr, dtr);
-        }
+        let (tr, dtr) = last_in.evaluate(
+            cfg,
+            lub,
+            (s, state_e(s)),
+            with_slope.then(|| rate_e(s)),
+            coarse.then_some(&coarse_evals),
+        );
         (y_e * tr.fx + tr.mz * zex - target, y_e * dtr.fx + dtr.mz * zex)
     };
     let warm = method.guess();
@@ -1234,17 +1228,13 @@ fn solve_with_geometry(
     };
     let mut last_out = Recent::default();
     let mut g_out = |s: f64, with_slope: bool, coarse: bool| {
-        let on = if coarse {
-            cfg.coarse_rule.as_ref().unwrap_or(rule)
-        } else {
-            rule
-        };
-        let (tr, dtr) = evaluate(lub, on, state_s(s), with_slope.then(|| rate_s(s)));
-        if coarse {
-            coarse_evals.set(coarse_evals.get() + 1);
-        } else {
-            last_out.push(s, tr, dtr);
-        }
+        let (tr, dtr) = last_out.evaluate(
+            cfg,
+            lub,
+            (s, state_s(s)),
+            with_slope.then(|| rate_s(s)),
+            coarse.then_some(&coarse_evals),
+        );
         let roll = |t: &Traction| geo.r_r * (t.fx * cphi_s + t.fy * sphi_s) + h_over_r * t.mz;
         (roll(&tr) - drive, roll(&dtr))
     };
@@ -1333,14 +1323,6 @@ fn solve_with_geometry(
     (res, next)
 }
 
-/// Eq. 17 at a state, and its rate along `rate` where one is given (zero otherwise).
-fn evaluate(lub: &Lubricant, rule: &Rule, st: ContactState, rate: Option<StateRate>) -> (Traction, Traction) {
-    match rate {
-        Some(r) => traction_rate(lub, &st, &r, rule),
-        None => (traction(lub, &st, rule), Traction::default()),
-    }
-}
-
 /// The last two traction evaluations of a balance (slip, traction, its rate), newest last.
 #[derive(Debug, Clone, Copy)]
 struct Recent([(f64, Traction, Traction); 2]);
@@ -1354,6 +1336,32 @@ impl Default for Recent {
 impl Recent {
     fn push(&mut self, s: f64, tr: Traction, dtr: Traction) {
         self.0 = [self.0[1], (s, tr, dtr)];
+    }
+
+    /// Eq. 17 at a balance's slip s and state, and its rate along `rate` where one is given
+    /// (zero otherwise): on the solver's rule, kept; or, with `coarse` (its counter), on the
+    /// coarse rule, counted and not kept (a root is never recalled from it).
+    fn evaluate(
+        &mut self,
+        cfg: &SolverConfig,
+        lub: &Lubricant,
+        (s, st): (f64, ContactState),
+        rate: Option<StateRate>,
+        coarse: Option<&std::cell::Cell<u32>>,
+    ) -> (Traction, Traction) {
+        let rule = match (coarse, &cfg.coarse_rule) {
+            (Some(_), Some(r)) => r,
+            _ => &cfg.rule,
+        };
+        let out = match rate {
+            Some(r) => traction_rate(lub, &st, &r, rule),
+            None => (traction(lub, &st, rule), Traction::default()),
+        };
+        match coarse {
+            Some(n) => n.set(n.get() + 1),
+            None => self.push(s, out.0, out.1),
+        }
+        out
     }
 
     fn get(&self, s: f64) -> Option<(Traction, Traction)> {
