@@ -2,14 +2,19 @@
 //! `cargo run --release --example gpu_ratio_error [-- POINTS SEED]` (defaults 10000, 1).
 //! `SEARCH=guided` / `SEARCH=bracketed` set both backends' search (`Search::Guided` /
 //! `Search::Bracketed`; else the default); `NORMAL=1` keeps only points below massive slip
-//! (cr ≤ 0.1) in the worst list. Needs a GPU adapter (lavapipe will do).
+//! (cr ≤ 0.1) in the worst list; `NOISE_DELTA=x` judges the conditioning at another f32 noise
+//! level (`Tolerances::noise_delta`). Needs a GPU adapter (lavapipe will do).
 //!
 //! ratio = (1 − s_in)(1 − s_out)·ratio_ideal, so its relative error splits (to first order)
 //! into the ratio_ideal's relative error and −Δs/(1 − s) of each slip. Prints the compare
 //! report, the worst ratio errors by slip population, the compared (well-conditioned,
 //! both-ok) points' worst ratio errors with that split, the GPU traction kernel's error at the
 //! worst points' CPU contact states with the slips' torque sensitivity, and the traction
-//! evaluations per solve of both backends (and of the CPU's cold guided search).
+//! evaluations per solve of both backends (and of the CPU's cold guided search), and the
+//! kernel alone at every both-ok point's converged CPU contact states: its error in the two
+//! balances (over their values: the level `Tolerances::noise_delta` stands for) and |ΔF/F|,
+//! |ΔM/M| by rule. The compared list keeps massive-slip points whose ratio the comparison
+//! sets aside (it lists only `ill_conditioned`'s); `NORMAL=1` drops them.
 
 use tcvt::batch::validate::{compare, random_jobs, Tolerances};
 use tcvt::batch::{evaluations_per_solve, solve_cpu, GpuSolver};
@@ -42,10 +47,20 @@ fn main() {
     let t = std::time::Instant::now();
     let cpu = solve_cpu(&designs, &jobs, &cfg);
     let cpu_s = t.elapsed().as_secs_f64();
-    let tol = Tolerances::default();
+    // NOISE_DELTA=x: judge the conditioning at another f32 noise level (Tolerances::noise_delta).
+    let mut tol = Tolerances::default();
+    if let Some(d) = std::env::var("NOISE_DELTA").ok().and_then(|v| v.parse().ok()) {
+        tol.noise_delta = d;
+    }
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &tol);
     print!("{}", report.summary());
-    let ill: std::collections::HashSet<usize> = report.ill_conditioned.iter().map(|(i, _)| *i).collect();
+    // Points set aside for the ratio (judged on the CPU alone, Tolerances::noise_delta).
+    let ill: std::collections::HashSet<usize> = report
+        .ill_conditioned
+        .iter()
+        .filter(|(_, outs)| outs.contains(&"ratio"))
+        .map(|(i, _)| *i)
+        .collect();
     let mut rows: Vec<Row> = Vec::new();
     for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
         if c.status != Status::Ok || g.status != Status::Ok || ill.contains(&i) {
@@ -176,6 +191,136 @@ fn main() {
             g.slip_out - c.slip_out
         );
         println!("{line}");
+    }
+    // The kernel alone at every both-ok point's converged CPU contact states: |dF/F| by rule.
+    let mut all = Vec::new();
+    for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        if c.status != Status::Ok || g.status != Status::Ok {
+            continue;
+        }
+        for k in [&c.input, &c.output] {
+            all.push((
+                jobs[i].design,
+                tcvt::physics::traction::ContactState {
+                    a: k.a,
+                    b: k.b,
+                    p0: k.p0,
+                    film: k.film_thickness,
+                    v_slip: k.v_slip,
+                    v_side: k.v_side,
+                    omega_spin: k.omega_spin,
+                },
+            ));
+        }
+    }
+    let tin: Vec<tcvt::gpu::layout::TractionIn> = all
+        .iter()
+        .map(|(d, s)| tcvt::gpu::layout::TractionIn::from_state(*d, s))
+        .collect();
+    let tg = tcvt::gpu::traction(&solver.ctx.device, &solver.ctx.queue, &table, &tin, &cfg.rule)
+        .expect("traction");
+    // (count, max |dF/F|, sum of (dF/F)², max |dM/M|) per rule: rest, inside, outside, far.
+    let mut by_rule = [(0usize, 0.0f64, 0.0f64, 0.0f64); 4];
+    for ((d, st), o) in all.iter().zip(&tg) {
+        let t = tcvt::physics::traction::traction(&designs[*d as usize].lubricant, st, &cfg.rule);
+        let k = match tcvt::physics::traction::classify(st).0 {
+            tcvt::physics::traction::RuleKind::Rest => 0,
+            tcvt::physics::traction::RuleKind::Inside => 1,
+            tcvt::physics::traction::RuleKind::Outside => 2,
+            tcvt::physics::traction::RuleKind::Far => 3,
+        };
+        let e = if t.fx != 0.0 {
+            (o.fx as f64 - t.fx) / t.fx
+        } else {
+            0.0
+        };
+        let em = (o.mz as f64 - t.mz) / t.mz.abs().max(1e-30);
+        let r = &mut by_rule[k];
+        r.0 += 1;
+        r.1 = r.1.max(e.abs());
+        r.2 += e * e;
+        r.3 = r.3.max(em.abs());
+    }
+    // The same integrals in the two balances the cavity solves (physics::cavity): input
+    // Y_E F_x + M_z z_E,X (= T/N_rc), output r_R (F_x cos Φ_S + F_y sin Φ_S) + (h/R) M_z
+    // (= the drive); each GPU-minus-CPU error relative to the balance's value: the relative
+    // torque change it stands for (Tolerances::noise_delta).
+    let mut bal = Vec::new();
+    let mut n_state = 0usize;
+    for (i, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        if c.status != Status::Ok || g.status != Status::Ok {
+            continue;
+        }
+        let j = &jobs[i];
+        let d = &designs[j.design as usize];
+        let att = tcvt::physics::geometry::Attitude {
+            theta: j.point.theta,
+            alpha: j.point.alpha,
+            beta: j.point.beta,
+        };
+        let geo = tcvt::physics::geometry::cavity_geometry(d, att).expect("geometry of an ok point");
+        let h_r = geo.h / d.geometry.cavity_radius;
+        let (ce, se) = (geo.input.phi.cos(), geo.input.phi.sin());
+        let (cs, ss) = (geo.output.phi.cos(), geo.output.phi.sin());
+        let mut e = [0.0f64; 2];
+        let lub = &d.lubricant;
+        let t_in = tcvt::physics::traction::traction(lub, &all[n_state].1, &cfg.rule);
+        let t_out = tcvt::physics::traction::traction(lub, &all[n_state + 1].1, &cfg.rule);
+        let (gi, go) = (tg[n_state], tg[n_state + 1]);
+        let b_in = |fx: f64, mz: f64| geo.input.height() * fx + mz * geo.input.z.x;
+        let drive = |fx: f64, fy: f64, mz: f64| geo.r_r * (fx * ce + fy * se) + h_r * mz;
+        let b_out = |fx: f64, fy: f64, mz: f64| geo.r_r * (fx * cs + fy * ss) + h_r * mz;
+        let v_in = b_in(t_in.fx, t_in.mz);
+        e[0] = (b_in(gi.fx as f64, gi.mz as f64) - v_in) / v_in;
+        let v_d = drive(t_in.fx, t_in.fy, t_in.mz);
+        let dd = drive(gi.fx as f64, gi.fy as f64, gi.mz as f64) - v_d;
+        let v_o = b_out(t_out.fx, t_out.fy, t_out.mz);
+        let dout = b_out(go.fx as f64, go.fy as f64, go.mz as f64) - v_o;
+        e[1] = (dout - dd) / v_o;
+        let kind = |st: &tcvt::physics::traction::ContactState| match tcvt::physics::traction::classify(st).0
+        {
+            tcvt::physics::traction::RuleKind::Rest => 'r',
+            tcvt::physics::traction::RuleKind::Inside => 'i',
+            tcvt::physics::traction::RuleKind::Outside => 'o',
+            tcvt::physics::traction::RuleKind::Far => 'f',
+        };
+        let kinds = format!("{}{}", kind(&all[n_state].1), kind(&all[n_state + 1].1));
+        bal.push((i, e[0], e[1], c.cr, kinds));
+        n_state += 2;
+    }
+    for (name, pick) in [("input", 1usize), ("output", 2)] {
+        let mut v: Vec<(f64, usize, f64, &str)> = bal
+            .iter()
+            .map(|b| (if pick == 1 { b.1 } else { b.2 }.abs(), b.0, b.3, b.4.as_str()))
+            .collect();
+        v.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let q = |f: f64| v[((v.len() as f64 * f) as usize).min(v.len() - 1)].0;
+        println!(
+            "{name} balance, GPU traction error / balance value: max {:.2e} (job {}, cr {:.3}), 99.9% {:.2e}, 99% {:.2e}, 90% {:.2e}",
+            v[0].0,
+            v[0].1,
+            v[0].2,
+            q(0.001),
+            q(0.01),
+            q(0.1)
+        );
+        let top: Vec<String> = v
+            .iter()
+            .take(8)
+            .map(|x| format!("{}({}, cr {:.2}):{:.1e}", x.1, x.3, x.2, x.0))
+            .collect();
+        println!("  worst: {}", top.join(" "));
+    }
+    println!("GPU traction kernel alone at the both-ok points' converged CPU states:");
+    for (k, name) in ["rest", "inside", "outside", "far"].iter().enumerate() {
+        let r = by_rule[k];
+        println!(
+            "  {name:>7}: {:>6} states, |dF/F| max {:.2e} rms {:.2e}, |dM/M| max {:.2e}",
+            r.0,
+            r.1,
+            (r.2 / r.0.max(1) as f64).sqrt(),
+            r.3
+        );
     }
     let max = |f: fn(&Row) -> f64| rows.iter().map(f).fold(0.0f64, |m, v| m.max(v.abs()));
     println!(

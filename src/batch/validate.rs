@@ -3,8 +3,8 @@
 //! `tcvt validate` and `tests/gpu_vs_cpu.rs`.
 //!
 //! The comparison runs in phases: statuses (agreement, and whether a disagreement sits at a
-//! status boundary), then for each point both backends solve `ok` the outputs past their
-//! allowance (is the CPU itself that sensitive at the f32 path's noise?), then the worst
+//! status boundary), then for each point both backends solve `ok` the outputs that are
+//! ill-conditioned at the f32 path's noise (judged on the CPU alone), then the worst
 //! deviation of every compared output ([`Compared`]: a name, how to read it from a row, and
 //! its [`Allowance`]), then the verdict.
 
@@ -13,9 +13,40 @@ use crate::design::{Design, Lubricant};
 use crate::physics::{solve, CavityResult, OperatingPoint, SolverConfig, Status};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
-/// Total slip above which a point counts as massive slip for the ratio check.
-pub const MASSIVE_SLIP: f64 = 0.1;
+/// Total slip above which a point counts as massive slip: the model's own validity warning
+/// (physics::validity, isothermal model stretched). A massive-slip point whose ratio is
+/// ill-conditioned (judged on the CPU alone, as every point) is counted apart
+/// (`Report::massive_slip_ratio_set_aside`, not under `ill_conditioned_fraction`): the f32
+/// traction noise moves those slips past the ratio's 1e-5 wherever the traction curve is
+/// flat, and that is most of the population (docs/gpu.md). The worst ratio deviation over
+/// every massive-slip point is reported as `ratio (massive slip)`.
+pub const MASSIVE_SLIP: f64 = crate::physics::validity::MASSIVE_SLIP;
+
+/// Default [`Tolerances::noise_delta`]: the GPU traction kernel's error in the balances at the
+/// CPU's converged contact states, rounded up (see docs/gpu.md, "Validation").
+pub const NOISE_DELTA: f64 = 3e-5;
+
+/// The film-thickness law's speed exponent, H ∝ (η0 u)^0.67 (physics::lubricant::film_thickness;
+/// a unit test below holds [`traction_scaled`] to it).
+const FILM_SPEED_EXPONENT: f64 = 0.67;
+
+/// `design` with its fluid's shear stress τ = τ_L (1 − exp(−η|V|/(τ_L H))) multiplied by `f`
+/// at every contact state: τ_L0 and ζ × f, and η0, η∞ × f^(1/0.33), which moves the film H
+/// by f^(0.67/0.33) and so leaves η|V|/(τ_L H), the pressure-viscosity coefficient and every
+/// quadrature node where they were. Both contacts' F_x, F_y and M_z come out × f at the same
+/// slips and loads: the f64 stand-in for an f32 traction error of relative size f − 1.
+pub fn traction_scaled(design: &Design, f: f64) -> Design {
+    let mut d = design.clone();
+    let k = f.powf(1.0 / (1.0 - FILM_SPEED_EXPONENT));
+    let l = &mut d.lubricant;
+    l.tau_l0 *= f;
+    l.zeta *= f;
+    l.eta0 *= k;
+    l.eta_inf *= k;
+    d
+}
 
 /// Tolerances: efficiency absolute, ratio relative, cr and slips absolute + relative.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
@@ -30,15 +61,18 @@ pub struct Tolerances {
     /// Relative input perturbation that defines "at a status boundary": the CPU's own status
     /// changes when torque, speed or tilt move by this much.
     pub boundary_delta: f64,
-    /// Relative torque perturbation standing for the two backends' different discretisation
-    /// of the same traction integral: the GPU kernel differs from the CPU by ~4e-6 of the
-    /// traction capacity per contact (measured, tests/gpu_vs_cpu.rs), the default rule itself
-    /// is within ~1e-5 to 3e-5 of capacity of the converged reference (physics::traction),
-    /// and the transmitted force can be a third of the capacity, hence 1e-4 of the torque.
-    /// A point whose CPU output moves by more than its tolerance under it is ill-conditioned
-    /// for that output (near gross slip the traction curve is flat, so the slip is extremely
-    /// sensitive): counted and reported, excluded from the worst-case gate, bounded by
-    /// `ill_conditioned_fraction`.
+    /// The f32 traction kernel's error level at a solution, relative to the balances it
+    /// enters: the GPU kernel fed the CPU's own converged contact states errs by up to this
+    /// in Y_E F_x + M_z z_E,X over T/N_rc (input balance) and, at 99.9 % of the states, in
+    /// the output balance over the drive (measured by `examples/gpu_ratio_error.rs` on
+    /// `tcvt validate`'s points; figures in docs/gpu.md). The conditioning of every point both backends solve `ok` is judged from the
+    /// f64 side alone, before the GPU's answer is read: the CPU solves it again with the
+    /// fluid's shear stress scaled by 1 ± noise_delta at every state ([`traction_scaled`]:
+    /// both contacts' F_x, F_y, M_z × (1 ± noise_delta) at unchanged loads and nodes). An
+    /// output that moves past its allowance there (or a point whose status changes there) is
+    /// ill-conditioned for that output: counted and reported, left out of that output's
+    /// worst-case gate, bounded by `ill_conditioned_fraction`. The set-aside population is
+    /// the same whatever the GPU answers.
     pub noise_delta: f64,
     /// Largest fraction of ill-conditioned points allowed.
     pub ill_conditioned_fraction: f64,
@@ -53,7 +87,7 @@ impl Default for Tolerances {
             slip_rel: 1e-3,
             boundary_fraction: 0.01,
             boundary_delta: 1e-4,
-            noise_delta: 1e-4,
+            noise_delta: NOISE_DELTA,
             ill_conditioned_fraction: 0.05,
         }
     }
@@ -168,6 +202,11 @@ pub struct Report {
     /// Points both backends solve `ok` whose outputs are ill-conditioned at f32 noise
     /// (see `Tolerances::noise_delta`), with the outputs concerned.
     pub ill_conditioned: Vec<(usize, Vec<&'static str>)>,
+    /// Both-ok points in massive slip (CPU |cr| > [`MASSIVE_SLIP`]).
+    pub massive_slip: usize,
+    /// Of those, the points whose ratio is ill-conditioned: left out of the ratio's gate,
+    /// not in `ill_conditioned` (unless another output is) nor under its bound.
+    pub massive_slip_ratio_set_aside: usize,
     /// Mean traction-integral evaluations per solve over every point, as each backend counts
     /// them (`CavityResult::evaluations`).
     pub cpu_evaluations_per_solve: f64,
@@ -408,28 +447,18 @@ fn statuses(inp: &Inputs) -> Statuses {
     st
 }
 
-/// Phase 2, for point `i` that both backends solve `ok`: the gated outputs past their
-/// allowance, and whether every one of them is ill-conditioned at the f32 path's noise —
-/// the CPU's own output moves past the allowance under a `noise_delta` torque perturbation
-/// (or its status changes), or the point is in massive slip. `Some(outputs)` excludes the
-/// point from the worst-case gate.
-fn ill_conditioned(inp: &Inputs, compared: &[Compared], i: usize) -> Option<Vec<&'static str>> {
-    let (c, g, job) = (&inp.cpu[i], &inp.gpu[i], &inp.jobs[i]);
-    let failing: Vec<&Compared> = compared
-        .iter()
-        .filter(|k| k.allowance.exceeded((k.value)(c), (k.value)(g)))
-        .collect();
-    if failing.is_empty() {
-        return None;
-    }
+/// Phase 2, for point `i` that both backends solve `ok`, from the f64 side alone: the gated
+/// outputs that are ill-conditioned at the f32 path's noise — the CPU's own output moves past
+/// its allowance when the fluid's shear stress is scaled by 1 ± `noise_delta`
+/// ([`traction_scaled`]; every gated output when the CPU's status changes there). Empty: the point is well-conditioned for every output. The GPU's
+/// row is not read, so the set-aside population does not depend on what the GPU answers.
+fn ill_conditioned(inp: &Inputs, compared: &[Compared], i: usize) -> Vec<&'static str> {
+    let (c, job) = (&inp.cpu[i], &inp.jobs[i]);
     let mut ill: Vec<&'static str> = Vec::new();
     for f in [1.0 - inp.tol.noise_delta, 1.0 + inp.tol.noise_delta] {
-        let op = OperatingPoint {
-            input_torque: job.point.input_torque * f,
-            ..job.point
-        };
-        let p = solve(&inp.designs[job.design as usize], &op, inp.cfg);
-        for k in &failing {
+        let design = traction_scaled(&inp.designs[job.design as usize], f);
+        let p = solve(&design, &job.point, inp.cfg);
+        for k in compared.iter().filter(|k| k.allowance.is_gated()) {
             if (p.status != Status::Ok || k.allowance.exceeded((k.value)(c), (k.value)(&p)))
                 && !ill.contains(&k.output)
             {
@@ -437,18 +466,7 @@ fn ill_conditioned(inp: &Inputs, compared: &[Compared], i: usize) -> Option<Vec<
             }
         }
     }
-    // Massive slip (cr > MASSIVE_SLIP): the traction curve is flat near its maximum, so the
-    // f32 traction error (~4e-6 of capacity) moves the slip by far more than at normal
-    // slips, and the ratio (1 − s_in)(1 − s_out)·ratio_ideal amplifies it by 1/(1 − s).
-    // All gated outputs of such a point count as ill-conditioned.
-    if c.cr > MASSIVE_SLIP {
-        for k in &failing {
-            if !ill.contains(&k.output) {
-                ill.push(k.output);
-            }
-        }
-    }
-    (ill.len() == failing.len()).then_some(ill)
+    ill
 }
 
 /// Phase 4: why the comparison fails, one line per reason (empty: it passes).
@@ -514,19 +532,48 @@ pub fn compare(
     };
     let st = statuses(&inp);
     let compared = tol.compared();
-    // Phase 3: the worst deviation of every output over the well-conditioned both-ok points.
+    // Phase 3: the worst deviation of every output over the both-ok points; a gated output
+    // skips the points ill-conditioned for it, an informational one those ill-conditioned
+    // for any output.
     let mut accs: Vec<Acc> = compared.iter().copied().map(Acc::new).collect();
+    let conditioning: Vec<Vec<&'static str>> = st
+        .both_ok
+        .par_iter()
+        .map(|&i| ill_conditioned(&inp, &compared, i))
+        .collect();
+    let mut massive = Acc::new(Compared {
+        output: "ratio (massive slip)",
+        value: |r| r.ratio,
+        allowance: Allowance::Informational,
+    });
+    let (mut massive_slip, mut massive_slip_ratio_set_aside) = (0, 0);
     let mut ill = Vec::new();
-    for &i in &st.both_ok {
-        if let Some(outputs) = ill_conditioned(&inp, &compared, i) {
-            ill.push((i, outputs));
-            continue;
+    for (&i, mut outputs) in st.both_ok.iter().zip(conditioning) {
+        // A massive-slip point's ill-conditioned ratio is counted apart.
+        let mut ratio_set_aside = false;
+        if cpu[i].cr.abs() > MASSIVE_SLIP {
+            massive_slip += 1;
+            massive.add(i, &cpu[i], &gpu[i]);
+            ratio_set_aside = outputs.contains(&"ratio");
+            massive_slip_ratio_set_aside += usize::from(ratio_set_aside);
+            outputs.retain(|o| *o != "ratio");
         }
         for acc in &mut accs {
-            acc.add(i, &cpu[i], &gpu[i]);
+            let skip = if acc.compared.allowance.is_gated() {
+                outputs.contains(&acc.compared.output) || (ratio_set_aside && acc.compared.output == "ratio")
+            } else {
+                !outputs.is_empty()
+            };
+            if !skip {
+                acc.add(i, &cpu[i], &gpu[i]);
+            }
+        }
+        if !outputs.is_empty() {
+            ill.push((i, outputs));
         }
     }
-    let worst: Vec<Worst> = accs.into_iter().map(Acc::finish).collect();
+    let mut worst: Vec<Worst> = accs.into_iter().map(Acc::finish).collect();
+    worst.insert(2, massive.finish());
     let boundary = st.disagreements.iter().filter(|d| d.at_boundary).count();
     let real = st.disagreements.len() - boundary;
     let both_ok = st.both_ok.len();
@@ -542,6 +589,8 @@ pub fn compare(
         real_disagreements: real,
         disagreements: st.disagreements,
         ill_conditioned: ill,
+        massive_slip,
+        massive_slip_ratio_set_aside,
         cpu_evaluations_per_solve: super::evaluations_per_solve(cpu),
         gpu_evaluations_per_solve: super::evaluations_per_solve(gpu),
         worst,
@@ -588,7 +637,7 @@ impl Report {
         }
         let _ = writeln!(
             s,
-            "ill-conditioned at f32 noise (CPU output moves past its tolerance under torque ×(1 ± {:e}), or massive slip cr > {MASSIVE_SLIP}): {}",
+            "ill-conditioned at f32 noise, judged on the CPU alone (its output moves past its tolerance, or its status changes, with the fluid's shear stress ×(1 ± {:e})): {}",
             self.tolerances.noise_delta,
             self.ill_conditioned.len()
         );
@@ -597,10 +646,18 @@ impl Report {
         }
         let _ = writeln!(
             s,
+            "massive slip (CPU |cr| > {MASSIVE_SLIP}, the model's validity warning): {}, of which {} with an ill-conditioned ratio (set aside for the ratio, not counted above)",
+            self.massive_slip, self.massive_slip_ratio_set_aside
+        );
+        let _ = writeln!(
+            s,
             "traction evaluations per solve: cpu {:.2}, gpu {:.2}",
             self.cpu_evaluations_per_solve, self.gpu_evaluations_per_solve
         );
-        let _ = writeln!(s, "worst over the remaining both-ok points:");
+        let _ = writeln!(
+            s,
+            "worst over the both-ok points (each output without its ill-conditioned ones):"
+        );
         let _ = writeln!(
             s,
             "{:<22} {:>12} {:>12} {:>12}  worst job",
@@ -621,5 +678,29 @@ impl Report {
             let _ = writeln!(s, "  {f}");
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::lubricant::{film_thickness, shear_stress};
+
+    #[test]
+    fn traction_scaled_multiplies_the_shear_stress_at_the_scaled_film() {
+        let d = Design::default();
+        let f = 1.0 + 3e-5;
+        let s = traction_scaled(&d, f);
+        let (l, m) = (&d.lubricant, &s.lubricant);
+        for &(vf, rx, q) in &[(5.0, 0.01, 3e3), (40.0, 0.02, 2e4)] {
+            let h = film_thickness(l, vf, rx, q, 2.2e11, 4.0);
+            let hs = film_thickness(m, vf, rx, q, 2.2e11, 4.0);
+            for &p in &[0.0, 5e8, 1.5e9, 2.5e9] {
+                for &v in &[1e-6, 1e-3, 0.1, 3.0] {
+                    let (t, ts) = (shear_stress(l, p, v, h), shear_stress(m, p, v, hs));
+                    assert!((ts / t - f).abs() < 1e-12, "p {p} v {v}: {} vs {f}", ts / t);
+                }
+            }
+        }
     }
 }
