@@ -499,6 +499,10 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
     return acc;
 }
 
+// The far rule sums each ray's nodes on their own, then the rays: one running f32 sum over
+// all n_angle × n_radial nodes lost ~sqrt(n) ulp of the total (at the converged states of
+// `tcvt validate`'s points: |ΔF_x/F_x| up to 5.6e-5 with the single sum, 1.2e-5 so; a
+// compensated sum over the rays on top changed no digit; docs/gpu.md, "Item 3's margin").
 fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
     var acc = vec3<f32>(0.0);
     let n_psi = params.n_angle;
@@ -513,6 +517,7 @@ fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
         let vx_e = s.v_slip - w * b * sps;
         let vy_e = s.v_side + w * a * cps;
         let edge = edge_on(d, s, 0.5 * PI, sqrt(vx_e * vx_e + vy_e * vy_e), 1.0);
+        var part = vec3<f32>(0.0);
         for (var i = 0u; i < params.n_radial; i++) {
             // r = cos(πu/2), sqrt(1 − r²) = sin(πu/2): u = 0 at the edge.
             let um = edge_map(edge, node_radial_x(i));
@@ -528,9 +533,10 @@ fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
             if (speed > 0.0) {
                 let tau = shear_stress(d, s.p0 * root, speed, s.film);
                 let f = wpsi * 0.5 * PI * node_radial_w(i) * um.y * r * root * tau / speed;
-                acc += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
+                part += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
             }
         }
+        acc += part;
     }
     return acc;
 }
