@@ -369,6 +369,28 @@ fn full_solve_matches_cpu_on_10k_points() {
     let report = compare(&designs, &jobs, &cpu, &gpu, &cfg, &Tolerances::default());
     eprintln!("{}", report.summary());
     fail_with_worst_rows("full_solve", &report, &jobs, &cpu, &gpu);
+    // Issue 9: statuses equal on all 10,000 points (no boundary allowance used), and the
+    // ratio with a 0.5x margin over its points judged well-conditioned on the CPU alone
+    // (measured 0.25x on this seed; docs/gpu.md, "Validation").
+    assert_eq!(
+        report.status_agree,
+        report.points,
+        "status disagreements: {:?}",
+        &report.disagreements[..report.disagreements.len().min(10)]
+    );
+    let ratio = report
+        .worst
+        .iter()
+        .find(|w| w.output == "ratio")
+        .expect("ratio compared");
+    let over = ratio.max_over_tolerance.expect("the ratio is gated");
+    assert!(
+        over <= 0.5,
+        "ratio: worst {over:.3}x its tolerance at job {:?} (cpu {:e}, gpu {:e}): no 0.5x margin",
+        ratio.worst_index,
+        ratio.cpu_at_worst,
+        ratio.gpu_at_worst
+    );
 }
 
 #[test]

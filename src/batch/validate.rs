@@ -38,7 +38,7 @@ const FILM_SPEED_EXPONENT: f64 = 0.67;
 /// quadrature node where they were. Both contacts' F_x, F_y and M_z come out × f at the same
 /// slips and loads: the f64 stand-in for an f32 traction error of relative size f − 1.
 pub fn traction_scaled(design: &Design, f: f64) -> Design {
-    let mut d = design.clone();
+    let mut d = *design;
     let k = f.powf(1.0 / (1.0 - FILM_SPEED_EXPONENT));
     let l = &mut d.lubricant;
     l.tau_l0 *= f;
