@@ -815,6 +815,8 @@ fn root_newton(
     // was a model step (not a safeguard).
     let mut prev: Option<(f64, f64, f64)> = None;
     let mut steps = [f64::INFINITY, f64::INFINITY];
+    // The bracket's width after each of the last two evaluations.
+    let mut widths = [f64::INFINITY, f64::INFINITY];
     let mut modelled = false;
     for _ in 0..=max_iter {
         if fx < 0.0 {
@@ -845,7 +847,16 @@ fn root_newton(
                 if h - l <= 1e-15 * (1.0 + x.abs()) {
                     return Ok(root(x, evals, true, m, Finish::Evaluated));
                 }
-                safeguarded(newton, x, (a, fa), (b, fb), steps[0])
+                let w = h - l;
+                let c = if w > 0.5 * widths[0] {
+                    // Two evaluations did not halve the bracket (regula falsi stalls at a
+                    // jump of the balance, where the quadrature switches rules): bisect.
+                    0.5 * (l + h)
+                } else {
+                    safeguarded(newton, x, (a, fa), (b, fb), steps[0])
+                };
+                widths = [widths[1], w];
+                c
             }
             _ => {
                 let up = fx < 0.0;
