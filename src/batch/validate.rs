@@ -210,6 +210,8 @@ pub struct Report {
     /// Mean traction-integral evaluations per solve over every point, as each backend counts
     /// them (`CavityResult::evaluations`).
     pub cpu_evaluations_per_solve: f64,
+    /// The CPU's evaluations per solve on the coarse rule (the Newton search's first phase).
+    pub cpu_coarse_evaluations_per_solve: f64,
     pub gpu_evaluations_per_solve: f64,
     pub worst: Vec<Worst>,
     pub pass: bool,
@@ -592,6 +594,7 @@ pub fn compare(
         massive_slip,
         massive_slip_ratio_set_aside,
         cpu_evaluations_per_solve: super::evaluations_per_solve(cpu),
+        cpu_coarse_evaluations_per_solve: super::coarse_evaluations_per_solve(cpu),
         gpu_evaluations_per_solve: super::evaluations_per_solve(gpu),
         worst,
         pass: failures.is_empty(),
@@ -651,8 +654,10 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "traction evaluations per solve: cpu {:.2}, gpu {:.2}",
-            self.cpu_evaluations_per_solve, self.gpu_evaluations_per_solve
+            "traction evaluations per solve: cpu {:.2} (and {:.2} on the coarse rule), gpu {:.2}",
+            self.cpu_evaluations_per_solve,
+            self.cpu_coarse_evaluations_per_solve,
+            self.gpu_evaluations_per_solve
         );
         let _ = writeln!(
             s,
