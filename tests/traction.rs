@@ -225,3 +225,53 @@ fn slip_rate_matches_finite_differences_of_the_integral() {
     eprintln!("worst slip-rate error against finite differences {:.2e}", worst.0);
     assert!(worst.0 <= 2e-3, "{:.2e}: {}", worst.0, worst.1);
 }
+
+/// Elongated contacts (max(a, b)/min(a, b) ≥ 4: 28 % of the admissible design space's contacts,
+/// `examples/elongation_scan.rs`) need more rays than the default 64: there the default rule
+/// misses 1e-5 of the capacity, and the angularly refined rule (`Rule::with_elongation_refinement`,
+/// 2× from 4, 4× from 8; CPU only, not the default yet) meets it. Poles near and in the weak
+/// band, against the other rule family at 1024 × 256.
+#[test]
+fn elongated_contacts_need_the_angular_refinement() {
+    let lub = Lubricant::table3();
+    let rule = Rule::default();
+    let refined = Rule::default().with_elongation_refinement();
+    let reference = Rule::without_band(1024, 256);
+    let (mut worst_default, mut worst_refined) = (0.0f64, (0.0f64, String::new()));
+    for &elongation in &[5.0, 7.0, 10.0, 15.0] {
+        let base = ContactState {
+            b: 0.8e-3 * elongation,
+            a: 0.8e-3,
+            p0: 1.2e9,
+            film: 6e-7,
+            ..ContactState::example()
+        };
+        for &(pr, ang) in &[(0.6, 0.5), (0.85, 2.0), (0.95, -1.0), (1.02, 1.0)] {
+            let s = with_pole_at(&base, pr, ang);
+            assert_ne!(classify(&s).0, RuleKind::Far);
+            let r = traction(&lub, &s, &reference);
+            worst_default = worst_default.max(rel_err(&traction(&lub, &s, &rule), &r, &s));
+            let e = rel_err(&traction(&lub, &s, &refined), &r, &s);
+            if e > worst_refined.0 {
+                worst_refined = (e, format!("elongation {elongation}, |P| {pr}, angle {ang}"));
+            }
+        }
+    }
+    eprintln!(
+        "elongated contacts: default rule {worst_default:.2e}, refined {:.2e}",
+        worst_refined.0
+    );
+    assert!(
+        worst_default > 1e-5,
+        "the default rule meets 1e-5 here after all ({worst_default:.2e})"
+    );
+    assert!(
+        worst_refined.0 <= 1e-5,
+        "{:.2e} at {}",
+        worst_refined.0,
+        worst_refined.1
+    );
+    // Below the first threshold the refinement is the rule itself.
+    let round = with_pole_at(&ContactState::example(), 0.9, 1.0);
+    assert_eq!(traction(&lub, &round, &refined), traction(&lub, &round, &rule));
+}

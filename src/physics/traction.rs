@@ -179,7 +179,18 @@ pub struct Rule {
     /// [`BAND_WIDTH`]; 0 keeps the default fan everywhere ([`Rule::without_band`], CPU only:
     /// the kernels take [`BAND_WIDTH`]).
     pub band_width: f64,
+    /// The same rule with 2× and 4× `n_angle`, for the pole rules' rays at elongated contacts
+    /// ([`Rule::with_elongation_refinement`], [`Rule::for_contact`]); None: `n_angle` at
+    /// every contact (the default, and the only form the GPU kernel has).
+    pub finer: Option<Box<[Rule; 2]>>,
 }
+
+/// Elongation max(a, b)/min(a, b) from which [`Rule::for_contact`] takes 2× the angular
+/// nodes, and from which 4×. Measured (`examples/elongation_scan.rs`, 300 random states with
+/// the pole at 0.5 ≤ |P| < 1.05): the default 64 angles meet 1e-5 of the capacity below an
+/// elongation of 4 (worst 7.7e-6) and miss it past it (4-6: 6.9e-5, 6-8: 3.4e-4, 8-12: 2.1e-3,
+/// 12-20: 2.8e-3); 128 angles are within 2.8e-6 up to 8, 256 within 1.7e-6 up to 20.
+pub const ELONGATION_REFINE: [f64; 2] = [4.0, 8.0];
 
 impl Rule {
     pub fn new(n_angle: usize, n_radial: usize) -> Rule {
@@ -202,6 +213,37 @@ impl Rule {
             band_radial_x,
             band_radial_w,
             band_width: BAND_WIDTH,
+            finer: None,
+        }
+    }
+
+    /// This rule, refined in angle at elongated contacts: the pole rules' rays at 2× or 4×
+    /// `n_angle` from the elongations of [`ELONGATION_REFINE`] (their radial nodes are this
+    /// rule's). CPU only and not the default: the GPU kernel mirrors the plain rule.
+    pub fn with_elongation_refinement(self) -> Rule {
+        let finer = [2, 4].map(|k| Rule {
+            band_width: self.band_width,
+            ..Rule::new(k * self.n_angle, self.n_radial)
+        });
+        Rule {
+            finer: Some(Box::new(finer)),
+            ..self
+        }
+    }
+
+    /// The rule whose angular nodes the pole rules take at contact `s`: this one, or a
+    /// finer one at an elongated contact where this rule has [`Rule::finer`].
+    pub fn for_contact(&self, s: &ContactState) -> &Rule {
+        let Some(finer) = &self.finer else {
+            return self;
+        };
+        let e = s.a.max(s.b) / s.a.min(s.b);
+        if e >= ELONGATION_REFINE[1] {
+            &finer[1]
+        } else if e >= ELONGATION_REFINE[0] {
+            &finer[0]
+        } else {
+            self
         }
     }
 
@@ -680,6 +722,8 @@ pub struct RayFan {
 
 impl RayFan {
     pub fn new(lub: &Lubricant, s: &ContactState, rule: &Rule, up: f64, vp: f64, inside: bool) -> RayFan {
+        // The angular nodes: finer at an elongated contact where the rule is refined.
+        let rule = rule.for_contact(s);
         let pm = (up * up + vp * vp).sqrt();
         let end = if inside { PI } else { (1.0 / pm).min(1.0).asin() };
         let tangents = if inside || pm < OUTSIDE_BAND_MAX {
