@@ -34,7 +34,11 @@ fn main() {
             v_side: 0.0,
             omega_spin: rng.random_range(10.0..300.0),
         };
-        let s = with_pole_at(&base, rng.random_range(0.5..1.05), rng.random_range(-3.14..3.14));
+        let s = with_pole_at(
+            &base,
+            rng.random_range(0.5..1.05),
+            rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+        );
         let (kind, up, vp) = classify(&s);
         if kind == RuleKind::Far {
             continue;
