@@ -132,18 +132,7 @@ fn main() {
         let c = &cpu[i];
         let d = jobs[i].design;
         for k in [&c.input, &c.output] {
-            states.push((
-                d,
-                tcvt::physics::traction::ContactState {
-                    a: k.a,
-                    b: k.b,
-                    p0: k.p0,
-                    film: k.film_thickness,
-                    v_slip: k.v_slip,
-                    v_side: k.v_side,
-                    omega_spin: k.omega_spin,
-                },
-            ));
+            states.push((d, k.state()));
         }
     }
     let table: Vec<tcvt::gpu::layout::DesignGpu> = designs
@@ -199,18 +188,7 @@ fn main() {
             continue;
         }
         for k in [&c.input, &c.output] {
-            all.push((
-                jobs[i].design,
-                tcvt::physics::traction::ContactState {
-                    a: k.a,
-                    b: k.b,
-                    p0: k.p0,
-                    film: k.film_thickness,
-                    v_slip: k.v_slip,
-                    v_side: k.v_side,
-                    omega_spin: k.omega_spin,
-                },
-            ));
+            all.push((jobs[i].design, k.state()));
         }
     }
     let tin: Vec<tcvt::gpu::layout::TractionIn> = all

@@ -274,13 +274,8 @@ fn traction_states(designs: &[Design], n: usize) -> Vec<(u32, ContactState)> {
                 out.push((
                     j.design,
                     ContactState {
-                        a: c.a,
-                        b: c.b,
-                        p0: c.p0,
-                        film: c.film_thickness,
                         v_slip: c.v_slip * f + if f == 0.0 { 1e-3 } else { 0.0 },
-                        v_side: c.v_side,
-                        omega_spin: c.omega_spin,
+                        ..c.state()
                     },
                 ));
             }

@@ -136,15 +136,7 @@ impl States {
         let mut states: Vec<ContactState> = Vec::new();
         for r in rows.iter().filter(|r| r.status == Status::Ok) {
             for c in [&r.input, &r.output] {
-                states.push(ContactState {
-                    a: c.a,
-                    b: c.b,
-                    p0: c.p0,
-                    film: c.film_thickness,
-                    v_slip: c.v_slip,
-                    v_side: c.v_side,
-                    omega_spin: c.omega_spin,
-                });
+                states.push(c.state());
             }
         }
         anyhow::ensure!(!states.is_empty(), "no benchmark state solved ok");

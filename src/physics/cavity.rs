@@ -191,6 +191,21 @@ pub struct Losses {
     pub bearing: f64,
 }
 
+impl ContactResult {
+    /// The contact state of this solution (the traction integral's input).
+    pub fn state(&self) -> ContactState {
+        ContactState {
+            a: self.a,
+            b: self.b,
+            p0: self.p0,
+            film: self.film_thickness,
+            v_slip: self.v_slip,
+            v_side: self.v_side,
+            omega_spin: self.omega_spin,
+        }
+    }
+}
+
 impl Losses {
     pub fn total(&self) -> f64 {
         self.slip + self.side_slip + self.spin + self.bearing
