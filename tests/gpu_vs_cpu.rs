@@ -326,6 +326,12 @@ fn traction_kernel_matches_cpu() {
         cpu.push((kind, t));
     }
     assert!(kinds[1] > 0 && kinds[2] > 0 && kinds[3] > 0, "rule mix {kinds:?}");
+    // The draw's elongated contacts take the refined rays on both backends (Rule::for_contact).
+    let refined = states
+        .iter()
+        .filter(|(_, s)| s.a.max(s.b) / s.a.min(s.b) >= 4.0)
+        .count();
+    assert!(refined > 10, "{refined} elongated contacts in the draw");
     if worst.value > 2e-5 {
         let p = dump("traction", &cpu, &gpu);
         panic!(

@@ -229,13 +229,14 @@ fn slip_rate_matches_finite_differences_of_the_integral() {
 /// Elongated contacts (max(a, b)/min(a, b) ≥ 4: 28 % of the admissible design space's contacts,
 /// `examples/elongation_scan.rs`) need more rays than the default 64: there the default rule
 /// misses 1e-5 of the capacity, and the angularly refined rule (`Rule::with_elongation_refinement`,
-/// 2× from 4, 4× from 8; CPU only, not the default yet) meets it. Poles near and in the weak
+/// 2× from 4, 4× from 8; the default since 2026-12-21, on both backends) meets it. Poles near and in the weak
 /// band, against the other rule family at 1024 × 256.
 #[test]
 fn elongated_contacts_need_the_angular_refinement() {
     let lub = Lubricant::table3();
-    let rule = Rule::default();
-    let refined = Rule::default().with_elongation_refinement();
+    let rule = Rule::new(64, 24);
+    let refined = Rule::default();
+    assert!(refined.finer.is_some(), "the default rule is refined");
     let reference = Rule::without_band(1024, 256);
     let (mut worst_default, mut worst_refined) = (0.0f64, (0.0f64, String::new()));
     for &elongation in &[5.0, 7.0, 10.0, 15.0] {

@@ -6,7 +6,14 @@
 // rule_nodes layout: radial_x[n_radial], radial_w[n_radial], angle_x[n_angle], angle_w[n_angle],
 // half_x[n_half], half_w[n_half] (n_half = n_angle / 2, the inside rule's half-fans),
 // quarter_x[n_quarter], quarter_w[n_quarter] (n_angle / 4, the band rule's angular panels),
-// band_x[n_band], band_w[n_band] (1.5 · n_radial, the band rule's radial nodes).
+// band_x[n_band], band_w[n_band] (1.5 · n_radial, the band rule's radial nodes); then, with
+// params.refine, the angular sets (angle, half, quarter: x then w each) of the 2x and of the
+// 4x rule, the rays of the pole rules at elongated contacts (Rule::finer, Rule::for_contact).
+
+// Elongation max(a, b)/min(a, b) from which the pole rules take the 2x and the 4x rays
+// (physics::traction::ELONGATION_REFINE).
+const ELONGATION_REFINE_2: f32 = 4.0;
+const ELONGATION_REFINE_4: f32 = 8.0;
 
 const FAR_POLE: f32 = 3.0;
 const RULE_REST: u32 = 0u;
@@ -45,11 +52,60 @@ fn node_half_w(i: u32) -> f32 {
 fn quarter_base() -> u32 {
     return 2u * params.n_radial + 2u * params.n_angle + 2u * params.n_half;
 }
-fn node_quarter_x(i: u32) -> f32 {
-    return wg_nodes[quarter_base() + i];
+// The angular set of refinement level `level` (0: the rule's own, 1: 2x, 2: 4x): where its
+// angle, half and quarter nodes start, and how many each has.
+fn level_base(level: u32) -> u32 {
+    let own = 2u * params.n_angle + 2u * params.n_half + 2u * params.n_quarter;
+    let finer = quarter_base() + 2u * params.n_quarter + 2u * params.n_band;
+    if (level == 1u) {
+        return finer;
+    }
+    return finer + 2u * own;
 }
-fn node_quarter_w(i: u32) -> f32 {
-    return wg_nodes[quarter_base() + params.n_quarter + i];
+fn level_n_angle(level: u32) -> u32 {
+    return params.n_angle << level;
+}
+fn level_n_half(level: u32) -> u32 {
+    return params.n_half << level;
+}
+fn level_n_quarter(level: u32) -> u32 {
+    return params.n_quarter << level;
+}
+fn fan_angle_x(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return node_angle_x(i);
+    }
+    return wg_nodes[level_base(level) + i];
+}
+fn fan_angle_w(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return node_angle_w(i);
+    }
+    return wg_nodes[level_base(level) + level_n_angle(level) + i];
+}
+fn fan_half_x(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return node_half_x(i);
+    }
+    return wg_nodes[level_base(level) + 2u * level_n_angle(level) + i];
+}
+fn fan_half_w(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return node_half_w(i);
+    }
+    return wg_nodes[level_base(level) + 2u * level_n_angle(level) + level_n_half(level) + i];
+}
+fn fan_quarter_x(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return wg_nodes[quarter_base() + i];
+    }
+    return wg_nodes[level_base(level) + 2u * level_n_angle(level) + 2u * level_n_half(level) + i];
+}
+fn fan_quarter_w(level: u32, i: u32) -> f32 {
+    if (level == 0u) {
+        return wg_nodes[quarter_base() + params.n_quarter + i];
+    }
+    return wg_nodes[level_base(level) + 2u * level_n_angle(level) + 2u * level_n_half(level) + level_n_quarter(level) + i];
 }
 // The radial nodes a ray takes: the rule's, or the band rule's (Rule::radial).
 fn ray_radial_x(band: bool, i: u32) -> f32 {
@@ -317,6 +373,8 @@ struct Fan {
     band: bool,
     inside: bool,
     n_rays: u32,
+    // The angular set's refinement level (Rule::for_contact).
+    level: u32,
     // Default inside fan's angular map; the band rule's maps per side.
     amap: EdgeMap,
     end: f32,
@@ -329,6 +387,15 @@ fn make_fan(d: DesignGpu, s: TractionState, up: f32, vp: f32, inside: bool) -> F
     var f: Fan;
     let pm = sqrt(up * up + vp * vp);
     f.inside = inside;
+    f.level = 0u;
+    if (params.refine != 0u) {
+        let e = max(s.a, s.b) / min(s.a, s.b);
+        if (e >= ELONGATION_REFINE_4) {
+            f.level = 2u;
+        } else if (e >= ELONGATION_REFINE_2) {
+            f.level = 1u;
+        }
+    }
     f.end = PI;
     if (!inside) {
         f.end = asin(min(1.0 / pm, 1.0));
@@ -345,11 +412,11 @@ fn make_fan(d: DesignGpu, s: TractionState, up: f32, vp: f32, inside: bool) -> F
     f.bmap1 = edge_sinh(0.0, clamp(t1.y / max(f.end - f.bc.y, 1e-30), 1e-9, 1.0));
     f.amap = edge_sinh(0.0, min(ANGLE_WIDTH * sqrt(2.0 * (1.0 - pm)) / PI, 1.0));
     if (f.band) {
-        f.n_rays = 4u * params.n_quarter;
+        f.n_rays = 4u * level_n_quarter(f.level);
     } else if (inside) {
-        f.n_rays = 2u * params.n_half;
+        f.n_rays = 2u * level_n_half(f.level);
     } else {
-        f.n_rays = params.n_angle;
+        f.n_rays = level_n_angle(f.level);
     }
     return f;
 }
@@ -357,13 +424,13 @@ fn make_fan(d: DesignGpu, s: TractionState, up: f32, vp: f32, inside: bool) -> F
 // Ray k's offset from the direction to the centre and its angular weight.
 fn fan_ray(f: Fan, k: u32) -> vec2<f32> {
     if (f.band) {
-        let nq = params.n_quarter;
+        let nq = level_n_quarter(f.level);
         let side_i = k / (2u * nq);
         let side = select(1.0, -1.0, side_i == 0u);
         let rem = k % (2u * nq);
         let j = rem % nq;
-        let t = node_quarter_x(j);
-        let w = node_quarter_w(j);
+        let t = fan_quarter_x(f.level, j);
+        let w = fan_quarter_w(f.level, j);
         var bc = f.bc.y;
         var bmap = f.bmap1;
         if (side_i == 0u) {
@@ -384,13 +451,13 @@ fn fan_ray(f: Fan, k: u32) -> vec2<f32> {
         return vec2<f32>(side * (bc + span * b), w * span * db);
     }
     if (f.inside) {
-        let nh = params.n_half;
+        let nh = level_n_half(f.level);
         let side = select(1.0, -1.0, k < nh);
-        let ua = edge_map(f.amap, node_half_x(k % nh));
-        return vec2<f32>(side * PI * (ua.x - 1.0), PI * node_half_w(k % nh) * ua.y);
+        let ua = edge_map(f.amap, fan_half_x(f.level, k % nh));
+        return vec2<f32>(side * PI * (ua.x - 1.0), PI * fan_half_w(f.level, k % nh) * ua.y);
     }
-    let chi = PI * (node_angle_x(k) - 0.5);
-    return vec2<f32>(f.end * sin(chi), PI * node_angle_w(k) * f.end * cos(chi));
+    let chi = PI * (fan_angle_x(f.level, k) - 0.5);
+    return vec2<f32>(f.end * sin(chi), PI * fan_angle_w(f.level, k) * f.end * cos(chi));
 }
 
 fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {

@@ -74,6 +74,8 @@ struct Params {
     search: u32,
     n_quarter: u32,
     n_band: u32,
-    _pad0: u32,
+    // 1: the pole rules' rays refined at elongated contacts (Rule::finer; the node buffer
+    // then carries the 2x and 4x angular sets), 0: not.
+    refine: u32,
     _pad1: u32,
 }

@@ -144,7 +144,8 @@ gpu_struct!(
         n_quarter: u32,
         /// Radial nodes of the band rule (`physics::traction::band_radial_nodes`: 1.5 · n_radial).
         n_band: u32,
-        _pad0: u32,
+        /// 1 where the rule refines its rays at elongated contacts (`Rule::finer`).
+        refine: u32,
         _pad1: u32,
     }
 );

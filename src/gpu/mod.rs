@@ -37,7 +37,7 @@ pub const MAX_CHUNK: usize = 1 << 16;
 /// Largest quadrature rule the kernels take: 2·n_radial + 2·n_angle + 2·(n_angle/2) +
 /// 2·(n_angle/4) + 2·(3/2)·n_radial floats
 /// (shaders/shared/bindings.wgsl, `MAX_RULE_NODES`).
-pub const MAX_RULE_NODES: usize = 1024;
+pub const MAX_RULE_NODES: usize = 2048;
 /// f32 tolerances of the root finder: |balance| ≤ FTOL_REL·scale, or a bracket of
 /// XTOL_REL·(1 + |s|).
 pub const FTOL_REL: f32 = 1e-7;
@@ -209,21 +209,31 @@ impl KernelPipeline {
     }
 }
 
-/// The quadrature nodes of `rule` in the layout of shaders/shared/traction.wgsl.
+/// The quadrature nodes of `rule` in the layout of shaders/shared/traction.wgsl: then, where
+/// the rule refines its rays at elongated contacts (`Rule::finer`), the angular sets of the
+/// 2× and 4× rules (their angle, half and quarter nodes and weights).
 pub fn rule_nodes(rule: &Rule) -> Vec<f32> {
-    rule.radial_x
-        .iter()
-        .chain(&rule.radial_w)
-        .chain(&rule.angle_x)
-        .chain(&rule.angle_w)
-        .chain(&rule.half_angle_x)
-        .chain(&rule.half_angle_w)
-        .chain(&rule.quarter_angle_x)
-        .chain(&rule.quarter_angle_w)
-        .chain(&rule.band_radial_x)
-        .chain(&rule.band_radial_w)
-        .map(|&v| v as f32)
+    let angular = |r: &Rule| -> Vec<f64> {
+        [
+            &r.angle_x,
+            &r.angle_w,
+            &r.half_angle_x,
+            &r.half_angle_w,
+            &r.quarter_angle_x,
+            &r.quarter_angle_w,
+        ]
+        .into_iter()
+        .flatten()
+        .copied()
         .collect()
+    };
+    let mut v: Vec<f64> = rule.radial_x.iter().chain(&rule.radial_w).copied().collect();
+    v.extend(angular(rule));
+    v.extend(rule.band_radial_x.iter().chain(&rule.band_radial_w));
+    for r in rule.finer.iter().flat_map(|f| f.iter()) {
+        v.extend(angular(r));
+    }
+    v.into_iter().map(|x| x as f32).collect()
 }
 
 /// Parameters of a dispatch (count is filled per chunk).
@@ -239,7 +249,7 @@ pub fn params(cfg: &SolverConfig) -> Params {
         search: GpuSearch::of(cfg.search) as u32,
         n_quarter: cfg.rule.quarter_angle_x.len() as u32,
         n_band: cfg.rule.band_radial_x.len() as u32,
-        _pad0: 0,
+        refine: cfg.rule.finer.is_some() as u32,
         _pad1: 0,
     }
 }

@@ -180,8 +180,8 @@ pub struct Rule {
     /// the kernels take [`BAND_WIDTH`]).
     pub band_width: f64,
     /// The same rule with 2× and 4× `n_angle`, for the pole rules' rays at elongated contacts
-    /// ([`Rule::with_elongation_refinement`], [`Rule::for_contact`]); None: `n_angle` at
-    /// every contact (the default, and the only form the GPU kernel has).
+    /// ([`Rule::with_elongation_refinement`], [`Rule::for_contact`]; the default rule has
+    /// them, and the GPU kernel mirrors them); None: `n_angle` at every contact.
     pub finer: Option<Box<[Rule; 2]>>,
 }
 
@@ -219,8 +219,15 @@ impl Rule {
 
     /// This rule, refined in angle at elongated contacts: the pole rules' rays at 2× or 4×
     /// `n_angle` from the elongations of [`ELONGATION_REFINE`] (their radial nodes are this
-    /// rule's). CPU only and not the default: the GPU kernel mirrors the plain rule.
+    /// rule's; the far rule keeps its own). [`Rule::default`] is refined; the WGSL kernel
+    /// carries the finer sets in its node buffer (`gpu::rule_nodes`, `Params::refine`).
     pub fn with_elongation_refinement(self) -> Rule {
+        // The WGSL kernel finds the finer sets' counts as 2^k × this rule's.
+        assert!(
+            self.n_angle % 4 == 0,
+            "an angularly refined rule needs n_angle divisible by 4, not {}",
+            self.n_angle
+        );
         let finer = [2, 4].map(|k| Rule {
             band_width: self.band_width,
             ..Rule::new(k * self.n_angle, self.n_radial)
@@ -276,8 +283,9 @@ pub const DEFAULT_N_ANGLE: usize = 64;
 pub const DEFAULT_N_RADIAL: usize = 24;
 
 impl Default for Rule {
+    /// 64 × 24, refined in angle at elongated contacts ([`Rule::with_elongation_refinement`]).
     fn default() -> Self {
-        Rule::new(DEFAULT_N_ANGLE, DEFAULT_N_RADIAL)
+        Rule::new(DEFAULT_N_ANGLE, DEFAULT_N_RADIAL).with_elongation_refinement()
     }
 }
 
