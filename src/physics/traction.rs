@@ -224,7 +224,7 @@ impl Rule {
     pub fn with_elongation_refinement(self) -> Rule {
         // The WGSL kernel finds the finer sets' counts as 2^k × this rule's.
         assert!(
-            self.n_angle % 4 == 0,
+            self.n_angle.is_multiple_of(4),
             "an angularly refined rule needs n_angle divisible by 4, not {}",
             self.n_angle
         );
