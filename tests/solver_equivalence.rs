@@ -280,9 +280,9 @@ fn chained_map_lines_match_cold_solves() {
     assert!(cost(&chained) < cost(&cold));
 }
 
-/// A balance with a jump (seed 2026 job 1923 of `tcvt validate`'s draw: the input contact's
-/// traction jumps by 1.7e-3 of the load at s_in = 7.72675156e-3, |P| = 0.75, a switch inside
-/// the quadrature's inside rule) has no root, only the jump: the searches close the bracket on
+/// A balance with a jump (seed 2026 job 1923 of `tcvt validate`'s draw on the plain rule: the
+/// input contact's traction jumps by 1.8e-3 of the load at s_in = 7.72675156e-3, |P| = 0.75,
+/// where the core tangent's width crosses the band rule's threshold) has no root, only the jump: the searches close the bracket on
 /// it to 1e-15 and call it converged, as the GPU does. Regula falsi stalled at one end of that
 /// bracket until the Newton search bisected whenever two evaluations had not halved it; before,
 /// it ran out of iterations (`not_converged`), and the 10,000-point GPU comparison disagreed.
@@ -291,15 +291,16 @@ fn a_jump_in_a_balance_is_closed_on_by_bisection() {
     let (designs, jobs) = random_jobs(10_000, 2026);
     let j = &jobs[1923];
     let d = &designs[j.design as usize];
+    // On the plain 64-ray rule: the refined default resolves this elongated contact (8.4)
+    // and has no jump there.
+    let rule = tcvt::physics::traction::Rule::new(64, 24);
     for search in [Search::Newton, Search::Guided] {
-        let r = solve(
-            d,
-            &j.point,
-            &SolverConfig {
-                search,
-                ..Default::default()
-            },
-        );
+        let cfg = SolverConfig {
+            search,
+            rule: rule.clone(),
+            ..Default::default()
+        };
+        let r = solve(d, &j.point, &cfg);
         assert_eq!(
             r.status,
             tcvt::physics::Status::Ok,
