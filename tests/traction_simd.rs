@@ -289,3 +289,22 @@ fn elementary_functions_within_their_bounds_over_the_integrands_arguments() {
     );
     assert!(a_asinh <= 4.5e-16, "asinh: {a_asinh:e} of max(1, asinh x)");
 }
+
+/// The SIMD path's node count (`tcvt bench`'s nodes evaluated/s): the far rule evaluates
+/// n_angle × n_radial nodes, the outside rule two half-chords of radial nodes per ray.
+#[test]
+fn node_count_follows_the_rule() {
+    assert_simd_path_taken();
+    let lub = Lubricant::table3();
+    let rule = Rule::new(64, 24);
+    let count = |s: &ContactState| {
+        let before = tcvt::physics::traction_simd::nodes_on_this_thread();
+        traction(&lub, s, &rule);
+        tcvt::physics::traction_simd::nodes_on_this_thread() - before
+    };
+    let base = ContactState::example();
+    assert_eq!(count(&with_pole_at(&base, 10.0, 0.3)), 64 * 24);
+    let outside = with_pole_at(&base, 2.0, 0.3);
+    assert_eq!(classify(&outside).0, RuleKind::Outside);
+    assert_eq!(count(&outside), 2 * 64 * 24);
+}

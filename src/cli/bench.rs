@@ -162,6 +162,8 @@ impl States {
 /// The CPU path (f64): accuracy of the default rule, integrals/s, traction nodes/s (the
 /// dispatched SIMD path and the scalar reference, one thread) and solves/s.
 struct CpuFigures {
+    /// Mean nodes an integral evaluates on the bench's states (SIMD path).
+    nodes_evaluated: f64,
     integral_rel_error: f64,
     traction_path: &'static str,
     nodes_1: f64,
@@ -194,6 +196,13 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             std::hint::black_box(traction(lub, s, rule));
         }
     });
+    // The nodes an integral actually evaluates on these states (the rule's nominal count
+    // times its panels, band nodes and refined rays), on the SIMD path.
+    let before = traction_simd::nodes_on_this_thread();
+    for s in states {
+        std::hint::black_box(traction(lub, s, rule));
+    }
+    let nodes_evaluated = (traction_simd::nodes_on_this_thread() - before) as f64 / states.len() as f64;
     let integrals_all = measure(budget, states.len() * 8, || {
         let v: Vec<_> = (0..states.len() * 8)
             .into_par_iter()
@@ -242,6 +251,7 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     let evaluations_per_solve = tcvt::batch::evaluations_per_solve(&rows);
     let coarse_evaluations_per_solve = tcvt::batch::coarse_evaluations_per_solve(&rows);
     CpuFigures {
+        nodes_evaluated,
         evaluations_per_solve,
         coarse_evaluations_per_solve,
         rate_integrals_1,
@@ -393,6 +403,8 @@ impl Report {
             "gpu_evaluations_per_solve": g.evaluations_per_solve,
             "cpu_evaluations_per_solve_on_gpu_points": g.cpu_evaluations_same_points,
             "evaluations_per_solve": c.evaluations_per_solve,
+            "nodes_evaluated_per_integral": c.nodes_evaluated,
+            "cpu1_nodes_evaluated_per_s": c.integrals_1 * c.nodes_evaluated,
             "coarse_evaluations_per_solve": c.coarse_evaluations_per_solve,
             "cpu1_rate_integrals_per_s": c.rate_integrals_1,
             "cpu1_guided_solves_per_s": c.guided_solves_1,
@@ -452,6 +464,12 @@ impl Report {
             &format!("nodes/s ({})", c.traction_path),
             fmt(Some(c.nodes_1)),
             fmt(Some(c.nodes_all)),
+            "-".into(),
+        );
+        row(
+            &format!("nodes evaluated/s ({:.0})", c.nodes_evaluated),
+            fmt(Some(c.integrals_1 * c.nodes_evaluated)),
+            fmt(Some(c.integrals_all * c.nodes_evaluated)),
             "-".into(),
         );
         row(

@@ -135,6 +135,22 @@ pub fn calls_on_this_thread(path: Option<Level>) -> u64 {
     CALLS.with(|c| c[slot(path)].get())
 }
 
+thread_local! {
+    static NODES: Cell<u64> = const { Cell::new(0) };
+}
+
+/// Quadrature nodes the SIMD path has evaluated on this thread (every panel of every real ray:
+/// a pole-zone panel doubles a ray's radial nodes, the band rule has 1.5× of them, a refined
+/// rule 2× or 4× the rays), for the nodes/s actually integrated (`tcvt bench`).
+pub fn nodes_on_this_thread() -> u64 {
+    NODES.with(|c| c.get())
+}
+
+#[inline(always)]
+fn count_nodes(n: usize) {
+    NODES.with(|c| c.set(c.get() + n as u64));
+}
+
 fn count(path: Option<Level>) {
     CALLS.with(|c| {
         let c = &c[slot(path)];
@@ -607,6 +623,7 @@ fn inside_rule<S: Lanes, const D: bool>(
     // ln ρ_zone = zone_c − ln(speed_per_rho), as `pole_zone_radius` groups it.
     let zone_c = (limiting_shear_stress(lub, p_pole) * s.film).ln() - ln_viscosity(lub, p_pole);
     let n_rays = fan.rays.len();
+    count_nodes(n_rays * rx.len() * if zone_on { 2 } else { 1 });
     let (zero, one, two) = (S::splat(0.0), S::splat(1.0), S::splat(2.0));
     let mut start = 0;
     while start < n_rays {
@@ -672,6 +689,7 @@ fn outside_rule<S: Lanes, const D: bool>(
     let fan = RayFan::new(lub, s, rule, up, vp, false);
     let (rx, rw) = rule.radial(fan.band);
     let n_rays = fan.rays.len();
+    count_nodes(2 * n_rays * rx.len());
     let (zero, one) = (S::splat(0.0), S::splat(1.0));
     let half_pi = S::splat(0.5 * PI);
     let mut start = 0;
@@ -719,6 +737,7 @@ fn far_rule<S: Lanes, const D: bool>(
     let (a, b, w) = (s.a, s.b, s.omega_spin);
     let zero = S::splat(0.0);
     let half_pi = S::splat(0.5 * PI);
+    count_nodes(n_psi * rule.radial_x.len());
     let mut start = 0;
     while start < n_psi {
         let (psi, lane_w, _) = chunk::<S>(start, n_psi, |j| (wpsi * (j as f64 + 0.5), 1.0, 0.0));
