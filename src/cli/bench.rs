@@ -220,7 +220,7 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             std::hint::black_box(traction_scalar(lub, s, rule));
         }
     });
-    let rate = tcvt::physics::traction::StateRate {
+    let slip_rate = tcvt::physics::traction::StateRate {
         v_slip: 1.0,
         v_side: 0.3,
         omega_spin: 20.0,
@@ -228,7 +228,7 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
     };
     let rate_integrals_1 = measure(budget, states.len(), || {
         for s in states {
-            std::hint::black_box(tcvt::physics::traction::traction_rate(lub, s, &rate, rule));
+            std::hint::black_box(tcvt::physics::traction::traction_rate(lub, s, &slip_rate, rule));
         }
     });
     let solve_jobs = bench_jobs(32);

@@ -1192,12 +1192,9 @@ fn solve_with_geometry(
     let y_e = geo.input.height();
     let zex = geo.input.z.x;
     let state_e = |s: f64| setup_e.state(design, e_prime, &input_contact(geo, r, omega_e, s));
-    let rate_e = |s: f64| {
-        setup_e.rate(
-            &input_contact(geo, r, omega_e, s),
-            &input_contact_rate(geo, r, omega_e),
-        )
-    };
+    // The kinematics are affine in the slip: their rate is one constant per balance.
+    let dkin_e = input_contact_rate(geo, r, omega_e);
+    let rate_e = |s: f64| setup_e.rate(&input_contact(geo, r, omega_e, s), &dkin_e);
     let input_eval = |s: f64| -> (ContactState, Traction) {
         let st = state_e(s);
         (st, traction(lub, &st, rule))
@@ -1242,12 +1239,9 @@ fn solve_with_geometry(
     // 2. Roller balance about n.
     let drive = geo.r_r * (tr_e.fx * cphi_e + tr_e.fy * sphi_e) + h_over_r * tr_e.mz - t_bl;
     let state_s = |s: f64| setup_s.state(design, e_prime, &output_contact(geo, r, omega_r, s));
-    let rate_s = |s: f64| {
-        setup_s.rate(
-            &output_contact(geo, r, omega_r, s),
-            &output_contact_rate(geo, r, omega_r),
-        )
-    };
+    // The kinematics are affine in the slip: their rate is one constant per balance.
+    let dkin_s = output_contact_rate(geo, r, omega_r);
+    let rate_s = |s: f64| setup_s.rate(&output_contact(geo, r, omega_r, s), &dkin_s);
     let output_eval = |s: f64| -> (ContactState, Traction) {
         let st = state_s(s);
         (st, traction(lub, &st, rule))
