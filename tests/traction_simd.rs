@@ -253,6 +253,31 @@ fn elementary_functions_within_their_bounds_over_the_integrands_arguments() {
     let mut x = linspace(-60.0, 60.0, n);
     x.extend(linspace(-708.0, 709.0, n / 4));
     let e_exp = max_err(Func::Exp, &x, f64::exp, ulps);
+    // exp2 of z1 log₂e ln(1 + p/cp) ∈ [0, 5], of log₂ η ∈ [−20, 90] and of −x log₂e, x up to
+    // its clamp at 1000: its whole domain ±1020 sampled too.
+    let mut x = linspace(-100.0, 100.0, n);
+    x.extend(linspace(-1020.0, 1020.0, n / 4));
+    let e_exp2 = max_err(Func::Exp2, &x, f64::exp2, ulps);
+    // The edge map's pair at a = ±asinh(1e9) log₂e ≈ ±31 at most.
+    let x = linspace(-32.0, 32.0, n);
+    let e_pair = max_err(Func::Exp2PairUp, &x, f64::exp2, ulps).max(max_err(
+        Func::Exp2PairDown,
+        &x,
+        |a| (-a).exp2(),
+        ulps,
+    ));
+    // exp2m1 of −x log₂e: from −1000 (the clamp) to −1e-300, and positive arguments too.
+    let mut x: Vec<f64> = logspace(1e-300, 1000.0, n).into_iter().map(|v| -v).collect();
+    x.extend(logspace(1e-300, 1000.0, n / 4));
+    // The reference: expm1(a ln2) where the rounding of a ln2 is below an ulp, 2ᵃ − 1 beyond.
+    let reference = |a: f64| {
+        if a.abs() < 1.0 {
+            (a * std::f64::consts::LN_2).exp_m1()
+        } else {
+            a.exp2() - 1.0
+        }
+    };
+    let e_exp2m1 = max_err(Func::Exp2m1, &x, reference, ulps);
     let mut x: Vec<f64> = logspace(1e-300, 60.0, n).into_iter().map(|v| -v).collect();
     x.extend(logspace(1e-300, 700.0, n / 4));
     let e_expm1 = max_err(Func::Expm1, &x, f64::exp_m1, ulps);
@@ -276,10 +301,13 @@ fn elementary_functions_within_their_bounds_over_the_integrands_arguments() {
     x.push(0.0);
     let a_asinh = max_err(Func::Asinh, &x, f64::asinh, scaled_err);
     eprintln!(
-        "max ulps vs libm: exp {e_exp}, expm1 {e_expm1}, ln {e_ln}, sin {e_sin}, cos {e_cos}; \
+        "max ulps vs libm: exp {e_exp}, exp2 {e_exp2}, exp2_pair {e_pair}, exp2m1 {e_exp2m1}, expm1 {e_expm1}, ln {e_ln}, sin {e_sin}, cos {e_cos}; \
          abs: sin {a_sin:.1e}, cos {a_cos:.1e}, asinh/max(1, asinh) {a_asinh:.1e}"
     );
     assert!(e_exp <= 2.0, "exp: {e_exp} ulps");
+    assert!(e_exp2 <= 2.0, "exp2: {e_exp2} ulps");
+    assert!(e_exp2m1 <= 2.0, "exp2m1: {e_exp2m1} ulps");
+    assert!(e_pair <= 2.0, "exp2_pair: {e_pair} ulps");
     assert!(e_expm1 <= 2.0, "expm1: {e_expm1} ulps");
     assert!(e_ln <= 2.0, "ln: {e_ln} ulps");
     assert!(e_sin <= 2.0 && e_cos <= 2.0, "sin {e_sin}, cos {e_cos} ulps");

@@ -22,7 +22,24 @@
 //!   relative accuracy for tiny |x| (the Newtonian limit τ ≈ τ_L·x). Input clamped to
 //!   [−60, 709] (expm1(−60) = −1 to double precision).
 //! - `ln`: x = 2ᵏ m, m ∈ [√½, √2), fdlibm's `log` kernel (s = f/(2 + f), degree-14 odd
-//!   series). Positive normal inputs only.
+//!   series). Positive normal inputs only. On AVX-512 a table-driven kernel replaces it
+//!   (below).
+//! - `exp2`, `exp2m1`, `exp2_pair` (2ᵃ, 2ᵃ − 1, (2ᵃ, 2⁻ᵃ) for |a| ≤ 1020, not clamped): the
+//!   integrand's exponentials in base 2, with log₂e folded into their constants so the
+//!   reduction a = n + f is exact. Portable: the series above on f ln2.
+//!
+//! **The AVX-512 kernels** (`Lanes::ln_kernel`, `exp2_kernel`, `exp2m1_kernel`,
+//! `exp2_pair_kernel`, overridden for [`Avx512`]): a 16-entry table held in two registers
+//! (`vpermt2pd`, one instruction per lookup) shrinks the reduced interval, so the
+//! polynomials are short. 2ᵃ: n = round(16a), r = a − n/16 exact (|r| ≤ 1/32), 2^(j/16)
+//! from the table, 2ʳ − 1 of degree 6, ⌊n/16⌋ added into the exponent field: 14
+//! instructions against 24. ln: `getmant`/`getexp` give m ∈ [0.75, 1.5) and the exponent,
+//! c = j/16 nearest m from the table (c = 1 exactly near m = 1, so ln keeps its relative
+//! accuracy at x → 1), r = m/c − 1 by one fma (|r| ≤ 1/24), ln(1 + r) of degree 10: 20
+//! instructions against 35. 2ᵃ − 1 adds the table's low part and a degree-7 fit with
+//! k(0) = ln2 held, so it is relative-accurate near 0. The fits are Chebyshev interpolants
+//! rounded to doubles; `benches/fit_simd_kernels.py` (mpmath) regenerates them and prints
+//! each fit's own error (1.5e-17 and below). All of them stay within 2 ulp of libm.
 //! - `sin_cos`: Cody-Waite reduction by π/2 in four parts (exact products up to
 //!   |x| ≈ 2²⁰), fdlibm's `__kernel_sin`/`__kernel_cos` on |r| ≤ π/4.
 //! - `asinh(x)` = ln(x + √(x² + 1)), x ≥ 0: absolute error ~1e-16 (only used for the
@@ -79,6 +96,27 @@ pub trait Lanes: Copy {
     #[inline(always)]
     fn sqrt_fast(x: Self::V) -> Self::V {
         Self::sqrt(x)
+    }
+    /// [`ln`]'s kernel: fdlibm's unless the lane type has a table-driven one.
+    #[inline(always)]
+    fn ln_kernel(x: Self::V) -> Self::V {
+        ln_fdlibm::<Self>(x)
+    }
+    /// [`exp2`]'s kernel: the Taylor series on |r| ≤ ln2/2 unless the lane type has a
+    /// table-driven one.
+    #[inline(always)]
+    fn exp2_kernel(a: Self::V) -> Self::V {
+        exp2_series::<Self>(a)
+    }
+    /// [`exp2_pair`]'s kernel, likewise.
+    #[inline(always)]
+    fn exp2_pair_kernel(a: Self::V) -> (Self::V, Self::V) {
+        exp2_pair_series::<Self>(a)
+    }
+    /// [`exp2m1`]'s kernel, likewise.
+    #[inline(always)]
+    fn exp2m1_kernel(a: Self::V) -> Self::V {
+        exp2m1_series::<Self>(a)
     }
 }
 
@@ -224,7 +262,9 @@ mod x86 {
     //! The intrinsics are `unsafe` because they need the CPU feature; the types are only
     //! used inside the `#[target_feature]` entry points of `traction_simd`, which are only
     //! called after `is_x86_feature_detected!` said yes.
-    use super::{Lanes, EXP_BITS, MAGIC, TWO52};
+    use super::{
+        Lanes, EXP2M1_K, EXP2_K, EXP2_T, EXP2_T_LO, EXP2_T_NEG, EXP_BITS, LN_C, LN_G, LN_INV_C, MAGIC, TWO52,
+    };
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -383,6 +423,118 @@ mod x86 {
                 V8(y)
             }
         }
+        /// Table-driven ln: x = m·2ᵉ with m ∈ [0.75, 1.5) (`getmant`/`getexp`), c = j/16
+        /// nearest m (13 entries, one `permutex2var` each for 1/c and ln c), r = m/c − 1
+        /// (|r| ≤ 1/24, one fma), ln(1 + r) = r + r² g(r) with g of degree 8 (Chebyshev
+        /// fit, 6e-18 relative). m near 1 takes c = 1 exactly, so ln keeps its relative
+        /// accuracy at x → 1. About 20 operations against fdlibm's 35.
+        #[inline(always)]
+        fn ln_kernel(x: V8) -> V8 {
+            unsafe {
+                let one = _mm512_set1_pd(1.0);
+                let m = _mm512_getmant_pd::<_MM_MANT_NORM_P75_1P5, _MM_MANT_SIGN_ZERO>(x.0);
+                let e = _mm512_getexp_pd(x.0);
+                let e = _mm512_mask_add_pd(e, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(m, one), e, one);
+                let j = _mm512_castpd_si512(_mm512_fmadd_pd(
+                    m,
+                    _mm512_set1_pd(16.0),
+                    _mm512_set1_pd(MAGIC - 12.0),
+                ));
+                let t = |tab: &[f64; 16]| {
+                    _mm512_permutex2var_pd(
+                        _mm512_loadu_pd(tab.as_ptr()),
+                        j,
+                        _mm512_loadu_pd(tab.as_ptr().add(8)),
+                    )
+                };
+                let r = _mm512_fmsub_pd(m, t(&LN_INV_C), one);
+                let mut g = _mm512_set1_pd(LN_G[8]);
+                for k in (0..8).rev() {
+                    g = _mm512_fmadd_pd(g, r, _mm512_set1_pd(LN_G[k]));
+                }
+                let p = _mm512_fmadd_pd(_mm512_mul_pd(r, r), g, r);
+                let hi = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_HI), t(&LN_C));
+                let lo = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_LO), p);
+                V8(_mm512_add_pd(hi, lo))
+            }
+        }
+        /// Table-driven 2ᵃ: n = round(16a), r = a − n/16 (exact, |r| ≤ 1/32), 2^(n mod 16 / 16)
+        /// from a 16-entry table (`permutex2var`), 2ʳ − 1 = r k(r) with k of degree 5
+        /// (Chebyshev fit, 1.5e-17), 2^⌊n/16⌋ added into the exponent field. About 14
+        /// operations against the series' 22.
+        #[inline(always)]
+        fn exp2_kernel(a: V8) -> V8 {
+            unsafe {
+                let (bits, tab, q) = exp2_reduce(a.0, &EXP2_T, &EXP2_K);
+                let y = _mm512_fmadd_pd(tab, q, tab);
+                let scale = _mm512_slli_epi64::<52>(_mm512_srai_epi64::<4>(bits));
+                V8(_mm512_castsi512_pd(_mm512_add_epi64(
+                    _mm512_castpd_si512(y),
+                    scale,
+                )))
+            }
+        }
+        /// (2ᵃ, 2⁻ᵃ) from one reduction: 2^(∓j/16) from two tables, 2^(±r) − 1 from the odd
+        /// and even parts of [`EXP2_K`]'s polynomial, ±⌊n/16⌋ added into the exponents.
+        #[inline(always)]
+        fn exp2_pair_kernel(a: V8) -> (V8, V8) {
+            unsafe {
+                let t = _mm512_fmadd_pd(a.0, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
+                let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
+                let r = _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a.0);
+                let bits = _mm512_castpd_si512(t);
+                let look = |tab: &[f64; 16]| {
+                    _mm512_permutex2var_pd(
+                        _mm512_loadu_pd(tab.as_ptr()),
+                        bits,
+                        _mm512_loadu_pd(tab.as_ptr().add(8)),
+                    )
+                };
+                let (up, down) = (look(&EXP2_T), look(&EXP2_T_NEG));
+                let z = _mm512_mul_pd(r, r);
+                let k = |i: usize| _mm512_set1_pd(EXP2_K[i]);
+                // q(r) = r (k0 + k2 z + k4 z²) + z (k1 + k3 z + k5 z²).
+                let odd = _mm512_mul_pd(r, _mm512_fmadd_pd(_mm512_fmadd_pd(k(4), z, k(2)), z, k(0)));
+                let even = _mm512_mul_pd(z, _mm512_fmadd_pd(_mm512_fmadd_pd(k(5), z, k(3)), z, k(1)));
+                let y_up = _mm512_fmadd_pd(up, _mm512_add_pd(even, odd), up);
+                let y_down = _mm512_fmadd_pd(down, _mm512_sub_pd(even, odd), down);
+                let scale = _mm512_slli_epi64::<52>(_mm512_srai_epi64::<4>(bits));
+                (
+                    V8(_mm512_castsi512_pd(_mm512_add_epi64(
+                        _mm512_castpd_si512(y_up),
+                        scale,
+                    ))),
+                    V8(_mm512_castsi512_pd(_mm512_sub_epi64(
+                        _mm512_castpd_si512(y_down),
+                        scale,
+                    ))),
+                )
+            }
+        }
+        /// 2ᵃ − 1 on [`Self::exp2_kernel`]'s reduction: t = 2^(n/16) (table hi + lo),
+        /// (t − 1) + (t·q + t_lo); near 0 (n = 0) it is q itself, so its fit is one degree
+        /// higher and keeps k(0) = ln2 (relative error 3.5e-17 for all |r| ≤ 1/32).
+        #[inline(always)]
+        fn exp2m1_kernel(a: V8) -> V8 {
+            unsafe {
+                let (bits, tab, q) = exp2_reduce(a.0, &EXP2_T, &EXP2M1_K);
+                let lo = _mm512_permutex2var_pd(
+                    _mm512_loadu_pd(EXP2_T_LO.as_ptr()),
+                    bits,
+                    _mm512_loadu_pd(EXP2_T_LO.as_ptr().add(8)),
+                );
+                // 2^⌊n/16⌋ as a double (⌊n/16⌋ + 1023 in the exponent field).
+                let k = _mm512_srai_epi64::<4>(bits);
+                let s = _mm512_castsi512_pd(_mm512_slli_epi64::<52>(_mm512_add_epi64(
+                    k,
+                    _mm512_set1_epi64(1023 - (((MAGIC.to_bits() as i64) >> 4) & 0xFFF)),
+                )));
+                let t = _mm512_mul_pd(tab, s);
+                let one = _mm512_set1_pd(1.0);
+                let tail = _mm512_fmadd_pd(t, q, _mm512_mul_pd(lo, s));
+                V8(_mm512_add_pd(_mm512_sub_pd(t, one), tail))
+            }
+        }
         /// rsqrt14, two Newton steps on 1/√x, one on √x; exact 0 at 0.
         #[inline(always)]
         fn sqrt_fast(x: V8) -> V8 {
@@ -403,6 +555,29 @@ mod x86 {
                 V8(_mm512_mask_blend_pd(z, s, zero))
             }
         }
+    }
+
+    /// 2ᵃ's reduction: (the bits of 16a + MAGIC, 2^(n mod 16 / 16) from `tab`, 2ʳ − 1).
+    #[inline(always)]
+    unsafe fn exp2_reduce<const K: usize>(
+        a: __m512d,
+        tab: &[f64; 16],
+        poly: &[f64; K],
+    ) -> (__m512i, __m512d, __m512d) {
+        let t = _mm512_fmadd_pd(a, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
+        let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
+        let r = _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a);
+        let bits = _mm512_castpd_si512(t);
+        let tab = _mm512_permutex2var_pd(
+            _mm512_loadu_pd(tab.as_ptr()),
+            bits,
+            _mm512_loadu_pd(tab.as_ptr().add(8)),
+        );
+        let mut k = _mm512_set1_pd(poly[K - 1]);
+        for c in (0..K - 1).rev() {
+            k = _mm512_fmadd_pd(k, r, _mm512_set1_pd(poly[c]));
+        }
+        (bits, tab, _mm512_mul_pd(r, k))
     }
 
     /// AVX2 + FMA: 4 lanes, all-ones-lane masks.
@@ -512,6 +687,137 @@ mod x86 {
 
 // ---- the functions, generic over lanes ----
 
+// The AVX-512 kernels' tables and fits (regenerated and checked by
+// `benches/fit_simd_kernels.py`, with mpmath).
+/// 2^(j/16), j = 0..15, rounded.
+const EXP2_T: [f64; 16] = [
+    1.0,
+    1.0442737824274138,
+    1.0905077326652577,
+    1.1387886347566916,
+    1.189207115002721,
+    1.241857812073484,
+    1.2968395546510096,
+    1.3542555469368927,
+    std::f64::consts::SQRT_2,
+    1.4768261459394993,
+    1.5422108254079407,
+    1.6104903319492543,
+    1.681792830507429,
+    1.7562521603732995,
+    1.8340080864093424,
+    1.9152065613971474,
+];
+/// 2^(−j/16), j = 0..15, rounded.
+const EXP2_T_NEG: [f64; 16] = [
+    1.0,
+    0.9576032806985737,
+    0.9170040432046712,
+    0.8781260801866497,
+    0.8408964152537145,
+    0.8052451659746271,
+    0.7711054127039704,
+    0.7384130729697497,
+    std::f64::consts::FRAC_1_SQRT_2,
+    0.6771277734684463,
+    0.6484197773255048,
+    0.620928906036742,
+    0.5946035575013605,
+    0.5693943173783458,
+    0.5452538663326288,
+    0.5221368912137069,
+];
+/// 2^(j/16) − EXP2_T[j], rounded.
+const EXP2_T_LO: [f64; 16] = [
+    0.0,
+    8.551889705537965e-17,
+    -3.046782079812471e-17,
+    8.912812676025408e-17,
+    3.982015231465646e-17,
+    4.658027591836937e-17,
+    2.5382502794888315e-17,
+    7.70094837980299e-17,
+    -9.667293313452913e-17,
+    -3.483994556892796e-17,
+    7.949834809697621e-17,
+    2.4707192569797888e-17,
+    8.199010020581497e-17,
+    2.960140695448873e-17,
+    3.283107224245627e-17,
+    -1.0619946056195963e-16,
+];
+/// (2ʳ − 1)/r ≈ Σ k_i rⁱ on |r| ≤ 1/32 (Chebyshev interpolation, max |error| of 2ʳ − 1 1.5e-17).
+const EXP2_K: [f64; 6] = [
+    0.6931471805599457,
+    0.24022650695910075,
+    0.0555041086566393,
+    0.009618129106919537,
+    0.0013333781576784715,
+    0.00015403723980749644,
+];
+/// [`EXP2_K`] of one degree more with k(0) = ln2 (rounded) held: 2ʳ − 1 within 3.5e-17
+/// relative, for 2ᵃ − 1 near 0.
+const EXP2M1_K: [f64; 7] = [
+    std::f64::consts::LN_2,
+    0.24022650695910075,
+    0.05550410866482158,
+    0.009618129106919537,
+    0.0013333558145882446,
+    0.00015403723980749644,
+    1.5252882897832349e-05,
+];
+/// 1/c_j rounded, c_j = (12 + j)/16 for j = 0..12 (entries 13..15 unused).
+const LN_INV_C: [f64; 16] = [
+    1.3333333333333333,
+    1.2307692307692308,
+    1.1428571428571428,
+    1.0666666666666667,
+    1.0,
+    0.9411764705882353,
+    0.8888888888888888,
+    0.8421052631578947,
+    0.8,
+    0.7619047619047619,
+    0.7272727272727273,
+    0.6956521739130435,
+    0.6666666666666666,
+    1.0,
+    1.0,
+    1.0,
+];
+/// −ln(LN_INV_C[j]) rounded (of the rounded inverse, so m·(1/c) − 1 needs no correction).
+const LN_C: [f64; 16] = [
+    -0.28768207245178085,
+    -0.20763936477824455,
+    -0.13353139262452257,
+    -0.06453852113757116,
+    0.0,
+    0.060624621816434854,
+    0.11778303565638351,
+    0.17185025692665928,
+    0.2231435513142097,
+    0.2719337154836418,
+    0.3184537311185346,
+    0.3629054936893685,
+    0.40546510810816444,
+    0.0,
+    0.0,
+    0.0,
+];
+/// (ln(1 + r) − r)/r² ≈ Σ g_i rⁱ on |r| ≤ 0.0418 (Chebyshev interpolation; ln(1 + r) within
+/// 5.9e-18 relative).
+const LN_G: [f64; 9] = [
+    -0.5,
+    0.33333333333330345,
+    -0.2499999999999726,
+    0.20000000022803613,
+    -0.16666666687570852,
+    0.1428566731540845,
+    -0.12499956942254573,
+    0.11146929519689505,
+    -0.10032834487895723,
+];
+
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
@@ -522,7 +828,12 @@ fn exp_reduce<S: Lanes>(x: S::V) -> (S::V, S::V) {
     let n = S::fma(x, S::splat(LOG2_E), S::splat(MAGIC)) - S::splat(MAGIC);
     let r = S::fma(-n, S::splat(LN2_HI), x);
     let r = S::fma(-n, S::splat(LN2_LO), r);
-    // expm1(r) = r + r² Σ_{k≥2} r^{k−2}/k!, to r¹³.
+    (n, expm1_series::<S>(r))
+}
+
+/// expm1(r) = r + r² Σ_{k≥2} r^{k−2}/k!, to r¹³ (truncation < 2⁻⁵⁶ relative for |r| ≤ ln2/2).
+#[inline(always)]
+fn expm1_series<S: Lanes>(r: S::V) -> S::V {
     let mut p = S::splat(1.0 / 6_227_020_800.0); // 1/13!
     for c in [
         1.0 / 479_001_600.0, // 1/12!
@@ -539,7 +850,41 @@ fn exp_reduce<S: Lanes>(x: S::V) -> (S::V, S::V) {
     ] {
         p = S::fma(p, r, S::splat(c));
     }
-    (n, S::fma(r * r, p, r))
+    S::fma(r * r, p, r)
+}
+
+/// 2ᵃ for a ∈ [−1020, 1020] (not clamped: the caller keeps a in range), ≈ 1 ulp. The
+/// integrand's three exponentials are taken in base 2 with log₂e folded into their
+/// constants, so the reduction a = n + f needs no ln2 split.
+#[inline(always)]
+pub fn exp2<S: Lanes>(a: S::V) -> S::V {
+    S::exp2_kernel(a)
+}
+
+/// 2ᵃ − 1 for a ∈ [−1020, 1020] (not clamped), with full relative accuracy near 0 (the
+/// shear law's 1 − e⁻ˣ in the Newtonian limit), ≈ 1 ulp.
+#[inline(always)]
+pub fn exp2m1<S: Lanes>(a: S::V) -> S::V {
+    S::exp2m1_kernel(a)
+}
+
+/// The portable 2ᵃ − 1: [`exp2_series`]'s reduction, 2ⁿ·expm1(r) + (2ⁿ − 1) by one fma.
+#[inline(always)]
+fn exp2m1_series<S: Lanes>(a: S::V) -> S::V {
+    let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
+    let f = a - n;
+    let r = S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO));
+    let t = S::pow2i(n);
+    S::fma(t, expm1_series::<S>(r), t - S::splat(1.0))
+}
+
+/// The portable 2ᵃ: n = round(a), f = a − n exact, eᶠˡⁿ² by [`expm1_series`].
+#[inline(always)]
+fn exp2_series<S: Lanes>(a: S::V) -> S::V {
+    let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
+    let f = a - n;
+    let r = S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO));
+    (S::splat(1.0) + expm1_series::<S>(r)) * S::pow2i(n)
 }
 
 /// eˣ for x ∈ [−708, 709] (clamped outside), ≈ 1 ulp.
@@ -554,6 +899,16 @@ pub fn exp<S: Lanes>(x: S::V) -> S::V {
 /// parts of the series give both without a division (the edge map's sinh and cosh).
 #[inline(always)]
 pub fn exp_pair<S: Lanes>(x: S::V) -> (S::V, S::V) {
+    let x = S::min(S::max(x, S::splat(-708.0)), S::splat(708.0));
+    let n = S::fma(x, S::splat(LOG2_E), S::splat(MAGIC)) - S::splat(MAGIC);
+    let r = S::fma(-n, S::splat(LN2_HI), x);
+    let r = S::fma(-n, S::splat(LN2_LO), r);
+    exp_pair_series::<S>(n, r)
+}
+
+/// (eʳ 2ⁿ, e⁻ʳ 2⁻ⁿ) for |r| ≤ ln2/2 from the even and odd parts of the series.
+#[inline(always)]
+fn exp_pair_series<S: Lanes>(n: S::V, r: S::V) -> (S::V, S::V) {
     const E: [f64; 7] = [
         1.0,
         0.5,
@@ -572,10 +927,6 @@ pub fn exp_pair<S: Lanes>(x: S::V) -> (S::V, S::V) {
         1.0 / 39_916_800.0,
         1.0 / 6_227_020_800.0,
     ];
-    let x = S::min(S::max(x, S::splat(-708.0)), S::splat(708.0));
-    let n = S::fma(x, S::splat(LOG2_E), S::splat(MAGIC)) - S::splat(MAGIC);
-    let r = S::fma(-n, S::splat(LN2_HI), x);
-    let r = S::fma(-n, S::splat(LN2_LO), r);
     let z = r * r;
     let (mut pe, mut po) = (S::splat(E[6]), S::splat(O[6]));
     for k in (0..6).rev() {
@@ -583,6 +934,21 @@ pub fn exp_pair<S: Lanes>(x: S::V) -> (S::V, S::V) {
         po = S::fma(po, z, S::splat(O[k]));
     }
     (S::fma(r, po, pe) * S::pow2i(n), S::fma(-r, po, pe) * S::pow2i(-n))
+}
+
+/// The portable (2ᵃ, 2⁻ᵃ): n = round(a), f = a − n exact, r = f ln2, [`exp_pair_series`].
+#[inline(always)]
+fn exp2_pair_series<S: Lanes>(a: S::V) -> (S::V, S::V) {
+    let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
+    let f = a - n;
+    exp_pair_series::<S>(n, S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO)))
+}
+
+/// (2ᵃ, 2⁻ᵃ) for a ∈ [−1020, 1020] (the edge map's sinh and cosh, with log₂e folded into
+/// its constants), ≈ 1 ulp.
+#[inline(always)]
+pub fn exp2_pair<S: Lanes>(a: S::V) -> (S::V, S::V) {
+    S::exp2_pair_kernel(a)
 }
 
 /// eˣ − 1 for x ∈ [−60, 709] (clamped outside), full relative accuracy near 0.
@@ -594,9 +960,15 @@ pub fn expm1<S: Lanes>(x: S::V) -> S::V {
     S::fma(t, q, t - S::splat(1.0))
 }
 
-/// ln x for positive normal x, < 1 ulp (fdlibm's kernel).
+/// ln x for positive normal x, < 1 ulp.
 #[inline(always)]
 pub fn ln<S: Lanes>(x: S::V) -> S::V {
+    S::ln_kernel(x)
+}
+
+/// fdlibm's `log` kernel over lanes.
+#[inline(always)]
+fn ln_fdlibm<S: Lanes>(x: S::V) -> S::V {
     const LG: [f64; 7] = [
         6.666_666_666_666_735_130e-1,
         3.999_999_999_940_941_908e-1,
@@ -703,6 +1075,12 @@ pub mod on_slices {
         Sin,
         Cos,
         Asinh,
+        Exp2,
+        Exp2m1,
+        /// The first of [`exp2_pair`]'s pair, 2ᵃ.
+        Exp2PairUp,
+        /// The second, 2⁻ᵃ.
+        Exp2PairDown,
     }
 
     #[inline(always)]
@@ -723,6 +1101,10 @@ pub mod on_slices {
                 Func::Sin => sin_cos::<S>(v).0,
                 Func::Cos => sin_cos::<S>(v).1,
                 Func::Asinh => asinh::<S>(v),
+                Func::Exp2 => exp2::<S>(v),
+                Func::Exp2m1 => exp2m1::<S>(v),
+                Func::Exp2PairUp => exp2_pair::<S>(v).0,
+                Func::Exp2PairDown => exp2_pair::<S>(v).1,
             };
             S::store(r, &mut o);
             oc.copy_from_slice(&o[..xc.len()]);

@@ -30,7 +30,7 @@ use super::traction::{
 };
 use crate::design::Lubricant;
 use std::cell::Cell;
-use std::f64::consts::PI;
+use std::f64::consts::{LOG2_E, PI};
 use std::sync::OnceLock;
 
 /// An instruction set the SIMD path can run on.
@@ -295,6 +295,66 @@ fn elem_avx2(f: m::on_slices::Func, x: &[f64], out: &mut [f64]) {
     m::on_slices::apply::<m::Avx2>(f, x, out)
 }
 
+/// Σ wᵢ τ(pᵢ, |V|ᵢ) over plain slices at `level`, film thickness `film`: the integrand
+/// alone, the same work as `benches/numpy_peer.py` times (the integral's nodes, rays and
+/// edge maps left out), for the like-for-like comparison in `benches/traction_simd.rs`.
+/// `None` when this CPU lacks the level. The slices must have equal lengths.
+pub fn integrand_sum_at(
+    level: Level,
+    lub: &Lubricant,
+    film: f64,
+    p: &[f64],
+    v: &[f64],
+    w: &[f64],
+) -> Option<f64> {
+    assert!(p.len() == v.len() && v.len() == w.len());
+    if !level.available() {
+        return None;
+    }
+    let c = Consts::of(lub, film, 0.0);
+    Some(match level {
+        Level::Portable => integrand_sum::<Portable>(&c, p, v, w),
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available()` checked the CPU features.
+        Level::Avx512 => unsafe { integrand_avx512(&c, p, v, w) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        Level::Avx2 => unsafe { integrand_avx2(&c, p, v, w) },
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!(),
+    })
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,fma")]
+fn integrand_avx512(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
+    integrand_sum::<m::Avx512>(c, p, v, w)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn integrand_avx2(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
+    integrand_sum::<m::Avx2>(c, p, v, w)
+}
+
+#[inline(always)]
+fn integrand_sum<S: Lanes>(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
+    let n = S::N;
+    let mut acc = S::splat(0.0);
+    let whole = p.len() / n * n;
+    for i in (0..whole).step_by(n) {
+        let (tau, _) = shear::<S, false>(c, S::load(&p[i..]), S::load(&v[i..]));
+        acc = S::fma(S::load(&w[i..]), tau, acc);
+    }
+    let tail: S::V = S::splat(0.0);
+    let mut rest = ([0.0; 8], [1.0; 8], [0.0; 8]);
+    for (k, i) in (whole..p.len()).enumerate() {
+        (rest.0[k], rest.1[k], rest.2[k]) = (p[i], v[i], w[i]);
+    }
+    let (tau, _) = shear::<S, false>(c, S::load(&rest.0), S::load(&rest.1));
+    S::sum(acc) + S::sum(S::fma(S::load(&rest.2), tau, tail))
+}
+
 // ---------------------------------------------------------------------------------------
 // The kernels, generic over lanes; everything below inlines into the entry points.
 
@@ -310,12 +370,20 @@ struct Consts {
     /// ln(η0/η∞)
     big_l: f64,
     film: f64,
-    inv_h: f64,
     p0: f64,
+    /// The base-2 forms of [`shear`]: z1 log₂e, log₂ η∞, log₂(η0/η∞), log₂e/H.
+    z1_log2e: f64,
+    log2_eta_inf: f64,
+    big_l_log2e: f64,
+    inv_h_log2e: f64,
 }
 
 impl Consts {
     fn new(l: &Lubricant, s: &ContactState) -> Consts {
+        Consts::of(l, s.film, s.p0)
+    }
+
+    fn of(l: &Lubricant, film: f64, p0: f64) -> Consts {
         Consts {
             tau_l0: l.tau_l0,
             zeta: l.zeta,
@@ -325,9 +393,12 @@ impl Consts {
             inv_z1: 1.0 / l.z1,
             ln_eta_inf: l.eta_inf.ln(),
             big_l: (l.eta0 / l.eta_inf).ln(),
-            film: s.film,
-            inv_h: 1.0 / s.film,
-            p0: s.p0,
+            film,
+            p0,
+            z1_log2e: l.z1 * LOG2_E,
+            log2_eta_inf: l.eta_inf.log2(),
+            big_l_log2e: (l.eta0 / l.eta_inf).ln() * LOG2_E,
+            inv_h_log2e: LOG2_E / film,
         }
     }
 }
@@ -344,17 +415,21 @@ fn shear<S: Lanes, const D: bool>(c: &Consts, p: S::V, v: S::V) -> (S::V, S::V) 
     let zero = S::splat(0.0);
     let tau_l = S::splat(c.tau_l0) + S::splat(c.zeta) * p;
     let valid = S::and(S::gt(v, zero), S::gt(tau_l, zero));
-    let pw = m::exp::<S>(S::splat(c.z1) * m::ln::<S>(S::splat(1.0) + p * S::splat(c.inv_cp)));
-    let ln_eta = S::splat(c.ln_eta_inf) + pw * S::splat(c.big_l);
-    let x = m::exp::<S>(ln_eta) * (v * S::splat(c.inv_h) * S::recip(tau_l));
-    let em = m::expm1::<S>(-x);
+    // In base 2 (log₂e folded into the constants): (1 + p/cp)^z1, log₂ η, e^(−x) = 2^(−x log₂e).
+    let pw = m::exp2::<S>(S::splat(c.z1_log2e) * m::ln::<S>(S::splat(1.0) + p * S::splat(c.inv_cp)));
+    let log2_eta = S::splat(c.log2_eta_inf) + pw * S::splat(c.big_l_log2e);
+    let x2 = m::exp2::<S>(log2_eta) * (v * S::splat(c.inv_h_log2e) * S::recip(tau_l));
+    // e^(−x) − 1, relative-accurate in the Newtonian limit; e^(−x) is below 2⁻¹⁰⁰⁰ (τ = τ_L
+    // to double precision) past the clamp.
+    let em = m::exp2m1::<S>(S::max(-x2, S::splat(-1000.0)));
     let tau = S::select(valid, -tau_l * em, zero);
     if !D {
         return (tau, zero);
     }
-    // x (1 + expm1(−x)) is exactly 0 once e^(−x) rounds away (x > 37), and x may be inf.
-    let g = tau_l * x * (S::splat(1.0) + em);
-    let g = S::select(S::and(valid, S::gt(S::splat(1.0) + em, zero)), g, zero);
+    // x e^(−x) is 0 once 1 + em rounds to 0 (x may be inf in lanes that are not valid).
+    let e = S::splat(1.0) + em;
+    let g = tau_l * (x2 * S::splat(std::f64::consts::LN_2)) * e;
+    let g = S::select(S::and(valid, S::gt(e, zero)), g, zero);
     (tau, g)
 }
 
@@ -384,7 +459,9 @@ struct VMap<S: Lanes> {
     u_star: S::V,
     w: S::V,
     mu: S::V,
-    eta: S::V,
+    /// μ and η times log₂e, for [`m::exp2_pair`].
+    mu2: S::V,
+    eta2: S::V,
     active: S::M,
 }
 
@@ -393,11 +470,13 @@ impl<S: Lanes> VMap<S> {
     fn sinh(u_star: S::V, w: S::V, active: S::M) -> VMap<S> {
         let a0 = m::asinh::<S>(u_star / w);
         let a1 = m::asinh::<S>((S::splat(1.0) - u_star) / w);
+        let mu = S::splat(0.5) * (a0 + a1);
         VMap {
             u_star,
             w,
-            mu: S::splat(0.5) * (a0 + a1),
-            eta: S::splat(0.5) * (a0 - a1),
+            mu,
+            mu2: mu * S::splat(LOG2_E),
+            eta2: S::splat(0.5 * LOG2_E) * (a0 - a1),
             active,
         }
     }
@@ -416,8 +495,8 @@ impl<S: Lanes> VMap<S> {
     #[inline(always)]
     fn map(&self, t: S::V) -> (S::V, S::V) {
         let one = S::splat(1.0);
-        let arg = self.mu * (S::splat(2.0) * t - one) - self.eta;
-        let (e, inv) = m::exp_pair::<S>(arg);
+        let arg = self.mu2 * (S::splat(2.0) * t - one) - self.eta2;
+        let (e, inv) = m::exp2_pair::<S>(arg);
         let u = clamp::<S>(self.u_star + S::splat(0.5) * self.w * (e - inv), 0.0, 1.0);
         let du = self.w * self.mu * (e + inv);
         (S::select(self.active, u, t), S::select(self.active, du, one))
@@ -493,17 +572,46 @@ impl<S: Lanes> Sums<S> {
     }
 }
 
-/// One node of a pole-centred ray into its sums, in the scalar path's order.
+/// Radial nodes per block of [`blocked`].
+const BLOCK: usize = 32;
+
+/// The radial loop in three passes per block of up to [`BLOCK`] nodes: `node(k)` gives the
+/// (p, |V|) the shear law needs and whatever `take` needs later; then the shear law over the
+/// block; then `take` in node order, so sums accumulate exactly as one fused loop would.
+/// Split so, each pass is short enough for the out-of-order core to overlap many nodes'
+/// dependency chains (fused, the ~230 instructions of one node's ln → exp2 → exp2 → exp2m1
+/// chain and its geometry filled the reorder window: 0.4× the speed of the shear law
+/// alone).
 #[inline(always)]
-fn pole_node<S: Lanes, const D: bool>(
+fn blocked<S: Lanes, const D: bool, X: Copy>(
     c: &Consts,
-    spr: S::V,
-    rho: S::V,
-    wd: S::V,
-    root: S::V,
-    r: &mut Sums<S>,
+    n: usize,
+    mut node: impl FnMut(usize) -> (S::V, S::V, X),
+    mut take: impl FnMut(X, S::V, S::V),
 ) {
-    let (tau, g) = shear::<S, D>(c, S::splat(c.p0) * root, spr * rho);
+    let mut start = 0;
+    while start < n {
+        let len = (n - start).min(BLOCK);
+        let (p0, v0, x0) = node(start);
+        let (mut p, mut v, mut x) = ([p0; BLOCK], [v0; BLOCK], [x0; BLOCK]);
+        for k in 1..len {
+            (p[k], v[k], x[k]) = node(start + k);
+        }
+        let zero = S::splat(0.0);
+        let (mut tau, mut g) = ([zero; BLOCK], [zero; BLOCK]);
+        for k in 0..len {
+            (tau[k], g[k]) = shear::<S, D>(c, p[k], v[k]);
+        }
+        for k in 0..len {
+            take(x[k], tau[k], g[k]);
+        }
+        start += len;
+    }
+}
+
+/// One pole-ray node's (ρ, w) into its sums, in the scalar path's order.
+#[inline(always)]
+fn pole_take<S: Lanes, const D: bool>(r: &mut Sums<S>, (rho, wd): (S::V, S::V), tau: S::V, g: S::V) {
     let f = wd * rho * tau;
     r.s0 = r.s0 + f;
     r.s1 = r.s1 + f * rho;
@@ -641,22 +749,36 @@ fn inside_rule<S: Lanes, const D: bool>(
             let rho_zone = m::exp::<S>(S::min(S::splat(zone_c) - m::ln::<S>(spr), S::splat(700.0)));
             let rho_a = one / (one / (S::splat(8.0) * rho_zone) + two / rho_max);
             u_len = S::sqrt(one - rho_a / rho_max);
-            for (&t, &w) in rx.iter().zip(rw) {
-                let rho = rho_a * S::splat(t);
-                let root = S::sqrt_fast(S::max((rho_max - rho) * (rho + two * sq - rho_max), zero));
-                pole_node::<S, D>(c, spr, rho, S::splat(w) * rho_a, root, &mut zone);
-            }
+            blocked::<S, D, _>(
+                c,
+                rx.len(),
+                #[inline(always)]
+                |k| {
+                    let rho = rho_a * S::splat(rx[k]);
+                    let root = S::sqrt_fast(S::max((rho_max - rho) * (rho + two * sq - rho_max), zero));
+                    (S::splat(c.p0) * root, spr * rho, (rho, S::splat(rw[k]) * rho_a))
+                },
+                #[inline(always)]
+                |x, tau, g| pole_take::<S, D>(&mut zone, x, tau, g),
+            );
         }
         let edge = VMap::<S>::on(c, S::sqrt(two * sq * rho_max), spr * rho_max, u_len);
         let mut panel = Sums::<S>::zero();
-        for (&t, &w) in rx.iter().zip(rw) {
-            let (un, dun) = edge.map(S::splat(t));
-            let (u, du) = (un * u_len, dun * u_len);
-            let rho = rho_max * (one - u * u);
-            let root = S::sqrt_fast(S::max(rho_max * (two * sq - rho_max * u * u), zero)) * u;
-            let wd = S::splat(w) * du * two * rho_max * u;
-            pole_node::<S, D>(c, spr, rho, wd, root, &mut panel);
-        }
+        blocked::<S, D, _>(
+            c,
+            rx.len(),
+            #[inline(always)]
+            |k| {
+                let (un, dun) = edge.map(S::splat(rx[k]));
+                let (u, du) = (un * u_len, dun * u_len);
+                let rho = rho_max * (one - u * u);
+                let root = S::sqrt_fast(S::max(rho_max * (two * sq - rho_max * u * u), zero)) * u;
+                let wd = S::splat(rw[k]) * du * two * rho_max * u;
+                (S::splat(c.p0) * root, spr * rho, (rho, wd))
+            },
+            #[inline(always)]
+            |x, tau, g| pole_take::<S, D>(&mut panel, x, tau, g),
+        );
         let ray = Ray { sphi, cphi, sp, wphi };
         add_ray::<S, D>(
             (&mut acc, &mut dacc),
@@ -708,13 +830,20 @@ fn outside_rule<S: Lanes, const D: bool>(
             let rho_edge = mid + end_half;
             let edge = VMap::<S>::on(c, half_pi * half, spr * rho_edge, one);
             let mut half_sums = Sums::<S>::zero();
-            for (&t, &w) in rx.iter().zip(rw) {
-                let (u, du) = edge.map(S::splat(t));
-                let (st, ct) = m::sin_cos::<S>(half_pi * u);
-                let rho = mid + end_half * ct;
-                let wd = S::splat(0.5 * PI * w) * du * half * st;
-                pole_node::<S, D>(c, spr, rho, wd, half * st, &mut half_sums);
-            }
+            blocked::<S, D, _>(
+                c,
+                rx.len(),
+                #[inline(always)]
+                |k| {
+                    let (u, du) = edge.map(S::splat(rx[k]));
+                    let (st, ct) = m::sin_cos::<S>(half_pi * u);
+                    let rho = mid + end_half * ct;
+                    let wd = S::splat(0.5 * PI * rw[k]) * du * half * st;
+                    (S::splat(c.p0) * half * st, spr * rho, (rho, wd))
+                },
+                #[inline(always)]
+                |x, tau, g| pole_take::<S, D>(&mut half_sums, x, tau, g),
+            );
             sums = sums.plus::<D>(half_sums);
         }
         let ray = Ray { sphi, cphi, sp, wphi };
@@ -745,34 +874,43 @@ fn far_rule<S: Lanes, const D: bool>(
         let vx_e = S::splat(s.v_slip) - S::splat(w * b) * sps;
         let vy_e = S::splat(s.v_side) + S::splat(w * a) * cps;
         let edge = VMap::<S>::on(c, half_pi, S::sqrt(vx_e * vx_e + vy_e * vy_e), S::splat(1.0));
-        for (&t, &wt) in rule.radial_x.iter().zip(&rule.radial_w) {
-            let (u, du) = edge.map(S::splat(t));
-            let (root, r) = m::sin_cos::<S>(half_pi * u);
-            let x = S::splat(a) * r * cps;
-            let y = S::splat(b) * r * sps;
-            let vx = S::splat(s.v_slip) - S::splat(w) * y;
-            let vy = S::splat(s.v_side) + S::splat(w) * x;
-            let speed = S::sqrt_fast(vx * vx + vy * vy);
-            let (tau, g) = shear::<S, D>(c, S::splat(s.p0) * root, speed);
-            let wn = S::splat(wpsi * 0.5 * PI * wt) * du * r * root / speed;
-            let wn = S::select(S::eq(speed, zero), zero, wn) * lane_w;
-            let f = wn * tau;
-            acc.fx = acc.fx + f * vx;
-            acc.fy = acc.fy + f * vy;
-            acc.mz = acc.mz + f * (x * vy - y * vx);
-            if D {
-                // As the scalar path's far rule.
-                let dvx = S::splat(rate.v_slip) - S::splat(rate.omega_spin) * y;
-                let dvy = S::splat(rate.v_side) + S::splat(rate.omega_spin) * x;
-                let along =
-                    ((g - tau) * (vx * dvx + vy * dvy) / (speed * speed) - g * S::splat(rate.ln_film)) * wn;
-                let along = S::select(S::eq(speed, zero), zero, along);
-                let (dtx, dty) = (along * vx + f * dvx, along * vy + f * dvy);
-                dacc.fx = dacc.fx + dtx;
-                dacc.fy = dacc.fy + dty;
-                dacc.mz = dacc.mz + (x * dty - y * dtx);
-            }
-        }
+        blocked::<S, D, _>(
+            c,
+            rule.radial_x.len(),
+            #[inline(always)]
+            |k| {
+                let (u, du) = edge.map(S::splat(rule.radial_x[k]));
+                let (root, r) = m::sin_cos::<S>(half_pi * u);
+                let x = S::splat(a) * r * cps;
+                let y = S::splat(b) * r * sps;
+                let vx = S::splat(s.v_slip) - S::splat(w) * y;
+                let vy = S::splat(s.v_side) + S::splat(w) * x;
+                let speed = S::sqrt_fast(vx * vx + vy * vy);
+                let wn = S::splat(wpsi * 0.5 * PI * rule.radial_w[k]) * du * r * root / speed;
+                let wn = S::select(S::eq(speed, zero), zero, wn) * lane_w;
+                (S::splat(s.p0) * root, speed, (x, y, vx, vy, speed, wn))
+            },
+            #[inline(always)]
+            |(x, y, vx, vy, speed, wn), tau, g| {
+                let f = wn * tau;
+                acc.fx = acc.fx + f * vx;
+                acc.fy = acc.fy + f * vy;
+                acc.mz = acc.mz + f * (x * vy - y * vx);
+                if D {
+                    // As the scalar path's far rule.
+                    let dvx = S::splat(rate.v_slip) - S::splat(rate.omega_spin) * y;
+                    let dvy = S::splat(rate.v_side) + S::splat(rate.omega_spin) * x;
+                    let along = ((g - tau) * (vx * dvx + vy * dvy) / (speed * speed)
+                        - g * S::splat(rate.ln_film))
+                        * wn;
+                    let along = S::select(S::eq(speed, zero), zero, along);
+                    let (dtx, dty) = (along * vx + f * dvx, along * vy + f * dvy);
+                    dacc.fx = dacc.fx + dtx;
+                    dacc.fy = dacc.fy + dty;
+                    dacc.mz = dacc.mz + (x * dty - y * dtx);
+                }
+            },
+        );
         start += S::N;
     }
     (acc, dacc)
