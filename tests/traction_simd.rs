@@ -336,3 +336,26 @@ fn node_count_follows_the_rule() {
     assert_eq!(classify(&outside).0, RuleKind::Outside);
     assert_eq!(count(&outside), 2 * 64 * 24);
 }
+
+/// The bare integrand of `tcvt bench`'s `cpu1_integrand_per_s` (numpy_peer.py's work) at
+/// every level against the scalar shear law on the same nodes, and the tail of a slice
+/// that is not a whole number of lanes.
+#[test]
+fn integrand_sum_matches_the_scalar_shear_law() {
+    assert_simd_path_taken();
+    let lub = Lubricant::table3();
+    let film = ContactState::example().film;
+    let (p, v, w) = tcvt::physics::traction_simd::peer_nodes();
+    for n in [p.len(), 8_191, 5] {
+        let want: f64 = (0..n)
+            .map(|i| w[i] * tcvt::physics::lubricant::shear_stress(&lub, p[i], v[i], film))
+            .sum();
+        for level in available_levels() {
+            let got =
+                tcvt::physics::traction_simd::integrand_sum_at(level, &lub, film, &p[..n], &v[..n], &w[..n])
+                    .unwrap();
+            let e = ((got - want) / want).abs();
+            assert!(e <= 1e-13, "{level:?}, {n} nodes: {got} vs {want} ({e:.2e})");
+        }
+    }
+}

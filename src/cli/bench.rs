@@ -169,6 +169,8 @@ struct CpuFigures {
     nodes_1: f64,
     nodes_all: f64,
     scalar_nodes_1: f64,
+    /// The integrand alone on `traction_simd::peer_nodes` (numpy_peer.py's work), one thread.
+    integrand_1: f64,
     integrals_1: f64,
     integrals_all: f64,
     solves_1: f64,
@@ -220,6 +222,11 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
             std::hint::black_box(traction_scalar(lub, s, rule));
         }
     });
+    let (pp, pv, pw) = traction_simd::peer_nodes();
+    let film = tcvt::physics::traction::ContactState::example().film;
+    let integrand_1 = measure(budget, pp.len(), || {
+        std::hint::black_box(traction_simd::integrand_sum(lub, film, &pp, &pv, &pw));
+    });
     let slip_rate = tcvt::physics::traction::StateRate {
         v_slip: 1.0,
         v_side: 0.3,
@@ -262,6 +269,7 @@ fn cpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States, budget: f64)
         nodes_1,
         nodes_all,
         scalar_nodes_1,
+        integrand_1,
         integrals_1,
         integrals_all,
         solves_1,
@@ -393,6 +401,7 @@ impl Report {
             "cpu1_nodes_per_s": c.nodes_1,
             "cpu_all_nodes_per_s": c.nodes_all,
             "cpu1_scalar_nodes_per_s": c.scalar_nodes_1,
+            "cpu1_integrand_per_s": c.integrand_1,
             "simd_over_scalar_nodes": c.nodes_1 / c.scalar_nodes_1.max(1e-300),
             "cpu1_integrals_per_s": c.integrals_1,
             "cpu_all_integrals_per_s": c.integrals_all,
@@ -464,6 +473,12 @@ impl Report {
             &format!("nodes/s ({})", c.traction_path),
             fmt(Some(c.nodes_1)),
             fmt(Some(c.nodes_all)),
+            "-".into(),
+        );
+        row(
+            "integrand alone/s",
+            fmt(Some(c.integrand_1)),
+            "-".into(),
             "-".into(),
         );
         row(

@@ -295,6 +295,48 @@ fn elem_avx2(f: m::on_slices::Func, x: &[f64], out: &mut [f64]) {
     m::on_slices::apply::<m::Avx2>(f, x, out)
 }
 
+/// The nodes `benches/numpy_peer.py` evaluates, as (p, |V|, w): the inside rule's edge panel
+/// (64 rays × 24 Gauss-Legendre radial nodes, ρ = ρ_max (1 − u²), no edge grading) for
+/// [`ContactState::example`] with the pole at |P| = 0.4, angle 1.2, tiled to its 8,192-node
+/// block. For the like-for-like integrand figures (`integrand_cpu1` in
+/// `benches/traction_simd.rs`, `cpu1_integrand_per_s` in `tcvt bench`).
+pub fn peer_nodes() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let s = ContactState::example();
+    let (pole_r, pole_ang) = (0.4f64, 1.2f64);
+    let n_angle = 64;
+    let (t, w) = super::traction::gauss_legendre_01(24);
+    let (up, vp) = (pole_r * pole_ang.cos(), pole_r * pole_ang.sin());
+    let one_m_p2 = 1.0 - (up * up + vp * vp);
+    let (mut p, mut v, mut wt) = (vec![], vec![], vec![]);
+    for k in 0..n_angle {
+        let phi = (k as f64 + 0.5) * 2.0 * PI / n_angle as f64;
+        let (sn, cs) = phi.sin_cos();
+        let pd = up * cs + vp * sn;
+        let sq = (pd * pd + one_m_p2).sqrt();
+        let rho_max = sq - pd;
+        let sp = (s.b * s.b * sn * sn + s.a * s.a * cs * cs).sqrt();
+        for (&u, &wu) in t.iter().zip(&w) {
+            let rho = rho_max * (1.0 - u * u);
+            let root = (rho_max * (2.0 * sq - rho_max * u * u)).max(0.0).sqrt() * u;
+            p.push(s.p0 * root);
+            v.push(s.omega_spin * sp * rho);
+            wt.push(wu * 2.0 * rho_max * u * rho);
+        }
+    }
+    let tile = |x: &[f64]| x.iter().cycle().take(8192).copied().collect::<Vec<f64>>();
+    (tile(&p), tile(&v), tile(&wt))
+}
+
+/// [`integrand_sum_at`] at [`dispatch_level`], or the scalar shear law where there is none.
+pub fn integrand_sum(lub: &Lubricant, film: f64, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
+    match dispatch_level() {
+        Some(l) => integrand_sum_at(l, lub, film, p, v, w).expect("dispatch level is available"),
+        None => (0..p.len())
+            .map(|i| w[i] * super::lubricant::shear_stress(lub, p[i], v[i], film))
+            .sum(),
+    }
+}
+
 /// Σ wᵢ τ(pᵢ, |V|ᵢ) over plain slices at `level`, film thickness `film`: the integrand
 /// alone, the same work as `benches/numpy_peer.py` times (the integral's nodes, rays and
 /// edge maps left out), for the like-for-like comparison in `benches/traction_simd.rs`.
@@ -313,7 +355,7 @@ pub fn integrand_sum_at(
     }
     let c = Consts::of(lub, film, 0.0);
     Some(match level {
-        Level::Portable => integrand_sum::<Portable>(&c, p, v, w),
+        Level::Portable => integrand_lanes::<Portable>(&c, p, v, w),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `available()` checked the CPU features.
         Level::Avx512 => unsafe { integrand_avx512(&c, p, v, w) },
@@ -328,17 +370,17 @@ pub fn integrand_sum_at(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq,fma")]
 fn integrand_avx512(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
-    integrand_sum::<m::Avx512>(c, p, v, w)
+    integrand_lanes::<m::Avx512>(c, p, v, w)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn integrand_avx2(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
-    integrand_sum::<m::Avx2>(c, p, v, w)
+    integrand_lanes::<m::Avx2>(c, p, v, w)
 }
 
 #[inline(always)]
-fn integrand_sum<S: Lanes>(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
+fn integrand_lanes<S: Lanes>(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64 {
     let n = S::N;
     let mut acc = S::splat(0.0);
     let whole = p.len() / n * n;
