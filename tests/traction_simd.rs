@@ -359,3 +359,23 @@ fn integrand_sum_matches_the_scalar_shear_law() {
         }
     }
 }
+
+/// A fluid with a tiny pressure-viscosity constant (cp = 1.1 MPa, as a fuzzed sweep asked
+/// for) takes log₂ η far past exp2's domain at Hertz pressures: the SIMD path clamps it
+/// (η = 2¹⁰²⁰ limits the film as any larger η would) and stays finite and equal to the
+/// scalar path, the slip rate included.
+#[test]
+fn a_tiny_cp_stays_finite_and_matches_the_scalar_path() {
+    assert_simd_path_taken();
+    let lub = Lubricant {
+        cp: 1.1e6,
+        ..Lubricant::table3()
+    };
+    let base = ContactState::example();
+    let states: Vec<ContactState> = [(0.4, 1.2), (0.95, -0.7), (1.3, 2.1), (5.0, 0.4)]
+        .iter()
+        .map(|&(r, a)| with_pole_at(&base, r, a))
+        .collect();
+    let (e, level, i) = worst_agreement(&lub, &states, &Rule::new(20, 10));
+    assert!(e <= 1e-12, "{level:?} state {i}: {e:.3e}");
+}

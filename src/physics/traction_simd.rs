@@ -459,7 +459,13 @@ fn shear<S: Lanes, const D: bool>(c: &Consts, p: S::V, v: S::V) -> (S::V, S::V) 
     let valid = S::and(S::gt(v, zero), S::gt(tau_l, zero));
     // In base 2 (log₂e folded into the constants): (1 + p/cp)^z1, log₂ η, e^(−x) = 2^(−x log₂e).
     let pw = m::exp2::<S>(S::splat(c.z1_log2e) * m::ln::<S>(S::splat(1.0) + p * S::splat(c.inv_cp)));
-    let log2_eta = S::splat(c.log2_eta_inf) + pw * S::splat(c.big_l_log2e);
+    // Clamped to exp2's domain: a fluid with a tiny cp (a sweep may ask for one) takes
+    // log₂ η past 1020 at the peak pressure, where η = 2¹⁰²⁰ limits the film (x ≫ 1) alike.
+    let log2_eta = clamp::<S>(
+        S::splat(c.log2_eta_inf) + pw * S::splat(c.big_l_log2e),
+        -1020.0,
+        1020.0,
+    );
     let x2 = m::exp2::<S>(log2_eta) * (v * S::splat(c.inv_h_log2e) * S::recip(tau_l));
     // e^(−x) − 1, relative-accurate in the Newtonian limit; e^(−x) is below 2⁻¹⁰⁰⁰ (τ = τ_L
     // to double precision) past the clamp.
