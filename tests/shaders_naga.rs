@@ -219,6 +219,9 @@ fn pod_mirrors_match_naga_layouts() {
                 "EdgeMap",
                 "Transition",
                 "Fan",
+                "StateRate",
+                "TractionRate",
+                "RaySums",
             ];
             if internal.contains(&name) {
                 continue;

@@ -1,8 +1,10 @@
 // Steady state of one cavity in f32, mirror of physics::cavity::solve: s_in on the
 // input-disk torque balance, then s_out on the roller balance about its axis, each by the
-// guided search of a cold physics::cavity::root_from (Params::search = SEARCH_GUIDED, forward
-// flow) or by a bracket and Anderson-Björck (SEARCH_BRACKETED, and reverse flow). Same
-// statuses as physics::Status.
+// safeguarded Newton search of a cold physics::cavity::root_newton on the slip-derivative of
+// Eq. 17 (Params::search = SEARCH_NEWTON, forward flow; the step pipeline with WITH_RATE, on
+// the full rule throughout: no coarse first phase), by the guided search of a cold
+// physics::cavity::root_from (SEARCH_GUIDED, forward flow) or by a bracket and
+// Anderson-Björck (SEARCH_BRACKETED, and reverse flow). Same statuses as physics::Status.
 
 struct ContactOut {
     normal_load: f32,
@@ -85,6 +87,8 @@ fn flow_of(ctx: SolveCtx) -> f32 {
 struct Eval {
     st: TractionState,
     tr: vec3<f32>,
+    // d tr / ds (WITH_RATE; 0 otherwise).
+    dtr: vec3<f32>,
 }
 
 fn contact_state(d: DesignGpu, ctx: SolveCtx, su: SetupGpu, kin: Kin) -> TractionState {
@@ -114,21 +118,52 @@ fn contact_state_at(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Traction
     return contact_state(d, ctx, su, kin);
 }
 
-// which = 0: input contact at slip s; 1: output contact at slip s.
+// The rate per unit slip of contact `which`'s state at slip s (physics::cavity::ContactSetup::
+// rate): the kinematics are affine in the slip (shared/kinematics.wgsl), their rates taken
+// in closed form, and d ln H = FILM_SPEED_EXPONENT · dV_f/V_f with V_f = u (2 − s)/2.
+fn state_rate_at(ctx: SolveCtx, which: u32, s: f32) -> StateRate {
+    var r: StateRate;
+    r.ln_film = -FILM_SPEED_EXPONENT / (2.0 - s);
+    if (which == 0u) {
+        let u_disk = ctx.e.height * ctx.omega_e;
+        r.v_slip = u_disk * cos(ctx.e.phi);
+        r.v_side = u_disk * sin(ctx.e.phi);
+        r.omega_spin = ctx.omega_e * ctx.e.height / ctx.r_r * ctx.h / ctx.r;
+    } else {
+        r.v_slip = ctx.r_r * ctx.omega_r;
+        r.v_side = 0.0;
+        r.omega_spin = -ctx.omega_r * ctx.r_r / ctx.s.height * ctx.s.zx;
+    }
+    return r;
+}
+
+// which = 0: input contact at slip s; 1: output contact at slip s. With WITH_RATE also the
+// traction's slip-derivative.
 fn eval_contact(d: DesignGpu, ctx: SolveCtx, which: u32, s: f32) -> Eval {
     var ev: Eval;
     ev.st = contact_state_at(d, ctx, which, s);
-    ev.tr = traction(d, ev.st);
+    let t = traction_rate(d, ev.st, state_rate_at(ctx, which, s));
+    ev.tr = t.t;
+    ev.dtr = t.dt;
     return ev;
 }
 
-// The balance whose root is the slip, from a contact's traction: input-disk torque
-// (which = 0) or roller torque about its axis (which = 1). Increasing in s.
+// The part of a balance that a contact's traction makes: input-disk torque (which = 0) or
+// roller torque about its axis (which = 1); linear in tr, so also the balance's rate from
+// the traction's.
+fn balance_part(ctx: SolveCtx, which: u32, tr: vec3<f32>) -> f32 {
+    if (which == 0u) {
+        return ctx.e.height * tr.x + tr.z * ctx.e.zx;
+    }
+    return ctx.r_r * (tr.x * cos(ctx.s.phi) + tr.y * sin(ctx.s.phi)) + ctx.h / ctx.r * tr.z;
+}
+
+// The balance whose root is the slip, from a contact's traction. Increasing in s.
 fn balance_of(ctx: SolveCtx, which: u32, tr: vec3<f32>) -> f32 {
     if (which == 0u) {
-        return ctx.e.height * tr.x + tr.z * ctx.e.zx - ctx.torque_target;
+        return balance_part(ctx, which, tr) - ctx.torque_target;
     }
-    return ctx.r_r * (tr.x * cos(ctx.s.phi) + tr.y * sin(ctx.s.phi)) + ctx.h / ctx.r * tr.z - ctx.drive;
+    return balance_part(ctx, which, tr) - ctx.drive;
 }
 
 const S_MAX: f32 = 1.0;
@@ -146,10 +181,16 @@ const STAGE_AB: u32 = 3u;
 const STAGE_AB_LAST: u32 = 4u;
 const STAGE_G0: u32 = 5u;
 const STAGE_G: u32 = 6u;
+// Newton (physics::cavity::root_newton): one evaluation a pass, from the guess on.
+const STAGE_N: u32 = 7u;
 
 // Params::search: which search the balances use (gpu::GpuSearch).
 const SEARCH_BRACKETED: u32 = 0u;
 const SEARCH_GUIDED: u32 = 1u;
+const SEARCH_NEWTON: u32 = 2u;
+
+// "Infinite" step lengths and bracket widths (none known yet).
+const UNKNOWN: f32 = 3.0e38;
 
 // Which ends of the guided search's bracket are known (Search::have).
 const HAVE_LO: u32 = 1u;
@@ -180,6 +221,12 @@ struct Search {
     last_step: f32,
     rel_slope: f32,
     offset: f32,
+    // Newton search only: the previous point (slip, balance, slope) when n_pts ≥ 1, the
+    // bracket's width after each of the last two evaluations, whether the last step was a
+    // model step (not a safeguard).
+    prev: vec3<f32>,
+    widths: vec2<f32>,
+    modelled: u32,
 }
 
 // A search from a first guess: the bracket grows from it, the distance doubling
@@ -206,6 +253,21 @@ fn guided_start(ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
     q.rel_slope = rel_slope;
     q.offset = offset;
     q.iter = 0u;
+    return q;
+}
+
+// A Newton search (physics::cavity::root_newton) from a first guess; `offset` is the load
+// minus the balance (the target), for the first step's tanh fit.
+fn newton_start(ftol: f32, guess: f32, offset: f32) -> Search {
+    var q = search_start(ftol, guess);
+    q.stage = STAGE_N;
+    q.x = q.guess;
+    q.have = 0u;
+    q.n_pts = 0u;
+    q.offset = offset;
+    q.steps = vec2<f32>(UNKNOWN, UNKNOWN);
+    q.widths = vec2<f32>(UNKNOWN, UNKNOWN);
+    q.modelled = 0u;
     return q;
 }
 
@@ -238,10 +300,16 @@ const SEARCH_TOO_LOW: u32 = 4u;
 // Guided only: the root is Search::x, the secant root of the last two evaluations (p1, p2),
 // not evaluated (physics::cavity::secant_finish).
 const SEARCH_ROOT_BETWEEN: u32 = 5u;
+// Newton only: the root is Search::x, a model step from the evaluation just taken (its
+// predecessor is Search::prev), not evaluated (physics::cavity::Finish::Taylor).
+const SEARCH_ROOT_TAYLOR: u32 = 6u;
 
-// Take the balance value f at slip s; returns one of SEARCH_*.
-fn search_update(q: ptr<function, Search>, s: f32, f: f32) -> u32 {
+// Take the balance value f and its slope df at slip s; returns one of SEARCH_*.
+fn search_update(q: ptr<function, Search>, s: f32, f: f32, df: f32) -> u32 {
     let stage = (*q).stage;
+    if (stage == STAGE_N) {
+        return newton_update(q, s, f, df);
+    }
     if (stage >= STAGE_G0) {
         return guided_update(q, s, f);
     }
@@ -508,6 +576,178 @@ fn guided_update(q: ptr<function, Search>, x: f32, fx: f32) -> u32 {
     return SEARCH_GOING;
 }
 
+// sinh v for v ≥ 0 without cancellation at small v (WGSL's sinh is (eᵛ − e⁻ᵛ)/2).
+fn sinh_pos(v: f32) -> f32 {
+    let em = expm1_f32(v);
+    return 0.5 * (em + em / (em + 1.0));
+}
+
+// The first step of a Newton search from x0 with balance f0 and slope d0 > 0, the load
+// f0 + offset (physics::cavity::first_step): where the load curve bends down as a traction
+// curve does (0 < d0·x0/F0 < 1), the root of the saturating curve F = A tanh(Bs) through the
+// origin that matches F0 and its slope at x0; a Newton step otherwise, or where the fit's
+// capacity does not reach the target. In f32 the fit starts at r < 1 − 1e-4 (the CPU's
+// 1 − 1e-9 rounds to 1; nearer 1 the curve is a line and the fit is Newton's step anyway).
+fn first_step(x0: f32, f0: f32, d0: f32, offset: f32) -> f32 {
+    let newton = -f0 / d0;
+    let load = f0 + offset;
+    let r = d0 * x0 / load;
+    if (!(x0 > 0.0 && offset > 0.0 && load > 0.0 && r > 1e-6 && r < 1.0 - 1e-4)) {
+        return newton;
+    }
+    // v/sinh(v) = r for v = 2Bx0 > 0: Newton on ln v − ln sinh v = ln r from the small-v
+    // expansion (decreasing and convex in v: the iterates approach from below).
+    var v = sqrt(6.0 * (1.0 - r));
+    let ln_r = log(r);
+    for (var it = 0; it < 20; it++) {
+        let phi = log(v / sinh_pos(v)) - ln_r;
+        // 1/v − coth v: its series below 0.5 (the difference cancels in f32), else with
+        // coth v = (e^{2v} + 1)/(e^{2v} − 1).
+        let v2 = v * v;
+        var dphi = v * (-1.0 / 3.0 + v2 * (1.0 / 45.0 - v2 * (2.0 / 945.0)));
+        if (v >= 0.5) {
+            let em = expm1_f32(2.0 * v);
+            dphi = 1.0 / v - (em + 2.0) / em;
+        }
+        let dv = -phi / dphi;
+        v += dv;
+        if (!(v > 0.0) || abs(dv) <= 1e-6 * v) {
+            break;
+        }
+    }
+    let u = 0.5 * v;
+    if (!(u > 0.0 && u < 40.0)) {
+        return newton;
+    }
+    let e2u = expm1_f32(v);
+    let capacity = load * (e2u + 2.0) / e2u;
+    let q = offset / capacity;
+    if (q >= 1.0) {
+        return newton;
+    }
+    let root = atanh(q) / (u / x0);
+    if (abs(root) < UNKNOWN) {
+        return root - x0;
+    }
+    return newton;
+}
+
+// The step δ of the quadratic model f + mδ + ½cδ² = 0 nearest to 0 (a Newton step with
+// slope m where the model has no real root; physics::cavity::step_quadratic). m > 0.
+fn step_quadratic(f: f32, m: f32, c: f32) -> f32 {
+    let disc = m * m - 2.0 * c * f;
+    if (disc >= 0.0 && abs(c) < UNKNOWN) {
+        return -2.0 * f / (m + sqrt(disc));
+    }
+    return -f / m;
+}
+
+// One evaluation (x, f(x), f′(x)) of the Newton search (physics::cavity::root_newton, its
+// steps, safeguards and tests; docs/gpu.md): the first step fits a tanh to the load, later
+// ones solve the quadratic model through the last two points; unbracketed, a step away from
+// the root doubles the last one; bracketed, a step that leaves the bracket or does not halve
+// the step before last is regula falsi or bisection, and two evaluations that did not halve
+// the bracket bisect it. Stops as the other searches do in f32 (|f| ≤ ftol, a bracket under
+// xtol_rel·(1 + |x|)), or without evaluating the next point (SEARCH_ROOT_TAYLOR) when two
+// model steps in a row contracted the balance and the next residual, predicted from the last
+// contraction and the model slope's mismatch, is under a tenth of ftol.
+fn newton_update(q: ptr<function, Search>, x: f32, fx: f32, dx: f32) -> u32 {
+    guided_put(q, x, fx);
+    // The model's slope at x (consistent with f once two points are known) and its step.
+    var m = dx;
+    var model = 0.0;
+    var have_model = false;
+    let has_prev = (*q).n_pts >= 1u;
+    let xp = (*q).prev.x;
+    let fp = (*q).prev.y;
+    let dp = (*q).prev.z;
+    if (has_prev && x != xp) {
+        let c = (dx - dp) / (x - xp);
+        m = (fx - fp) / (x - xp) + 0.5 * (dx - dp);
+        if (m > 0.0) {
+            model = step_quadratic(fx, m, c);
+            have_model = true;
+        }
+    } else if (!has_prev && dx > 0.0) {
+        model = first_step(x, fx, dx, (*q).offset);
+        have_model = true;
+    }
+    if (abs(fx) <= (*q).ftol) {
+        return SEARCH_ROOT;
+    }
+    let newton = x + model;
+    let ok = have_model && abs(newton) < UNKNOWN;
+    var next: f32;
+    if ((*q).have == (HAVE_LO | HAVE_HI)) {
+        let a = (*q).lo;
+        let fa = (*q).f_lo;
+        let b = (*q).hi;
+        let fb = (*q).f_hi;
+        let l = min(a, b);
+        let h = max(a, b);
+        if (h - l <= params.xtol_rel * (1.0 + abs(x))) {
+            return SEARCH_ROOT;
+        }
+        let w = h - l;
+        if (w > 0.5 * (*q).widths.x) {
+            // Two evaluations did not halve the bracket: bisect.
+            next = 0.5 * (l + h);
+        } else {
+            // Brent's safeguard (physics::cavity::safeguarded).
+            var c = newton;
+            if (!ok || !(c > l && c < h)) {
+                c = (a * fb - b * fa) / (fb - fa);
+            }
+            if (!(c > l && c < h) || abs(c - x) >= 0.5 * (*q).steps.x) {
+                c = 0.5 * (l + h);
+            }
+            next = c;
+        }
+        (*q).widths = vec2<f32>((*q).widths.y, w);
+    } else {
+        let up = fx < 0.0;
+        if (up && x >= S_MAX) {
+            return SEARCH_GROSS_SLIP;
+        }
+        if (!up && x <= S_MIN) {
+            return SEARCH_TOO_LOW;
+        }
+        let towards = ok && select((newton < x), (newton > x), up);
+        var c = newton;
+        if (!towards) {
+            var grow = max(abs(x), 1e-4);
+            if ((*q).steps.y < UNKNOWN) {
+                grow = 2.0 * (*q).steps.y;
+            }
+            c = select(x - grow, x + grow, up);
+        }
+        c = clamp(c, S_MIN, S_MAX);
+        if (c == x) {
+            c = select(S_MIN, S_MAX, up);
+        }
+        next = c;
+    }
+    let is_model = ok && next == newton;
+    if (is_model && (*q).modelled != 0u && has_prev) {
+        let contraction = abs(fx / fp);
+        let eps = abs((m - dx) / m);
+        if (contraction < 0.5 && max(contraction * contraction, eps) * abs(fx) <= 0.1 * (*q).ftol) {
+            (*q).x = next;
+            return SEARCH_ROOT_TAYLOR;
+        }
+    }
+    (*q).steps = vec2<f32>((*q).steps.y, abs(next - x));
+    (*q).prev = vec3<f32>(x, fx, dx);
+    (*q).n_pts = 1u;
+    (*q).modelled = select(0u, 1u, is_model);
+    (*q).x = next;
+    (*q).iter += 1u;
+    if ((*q).iter > params.max_iter) {
+        return SEARCH_ROOT_UNCONVERGED;
+    }
+    return SEARCH_GOING;
+}
+
 fn contact_out(su: SetupGpu, ev: Eval) -> ContactOut {
     var c: ContactOut;
     c.normal_load = su.q;
@@ -561,8 +801,10 @@ struct CavityState {
     ratio_ideal: f32,
     ev_e: Eval,
     ev_s: Eval,
-    // The traction of the last evaluation (the secant finish interpolates from it).
+    // The traction of the last evaluation (the secant finish interpolates from it) and its
+    // rate (the Newton search's Taylor finish steps from the last two).
     tr_last: vec3<f32>,
+    dtr_last: vec3<f32>,
 }
 
 fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
@@ -607,16 +849,16 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
     return st;
 }
 
-// Does the balance search of this job run guided (physics::cavity::root_from)? As on the CPU
-// (physics::cavity::solve_from), reverse flow keeps the bracketed search.
-fn guided_search(ctx: SolveCtx) -> bool {
-    return params.search == SEARCH_GUIDED && ctx.torque_target > 0.0;
-}
-
-// The search of a balance from its guess: guided or bracketed (guided_search).
+// The search of a balance from its guess: Newton, guided or bracketed (Params::search). As
+// on the CPU (physics::cavity::solve_from), reverse flow keeps the bracketed search.
 fn balance_start(ctx: SolveCtx, ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
-    if (guided_search(ctx)) {
-        return guided_start(ftol, guess, rel_slope, offset);
+    if (ctx.torque_target > 0.0) {
+        if (params.search == SEARCH_NEWTON) {
+            return newton_start(ftol, guess, offset);
+        }
+        if (params.search == SEARCH_GUIDED) {
+            return guided_start(ftol, guess, rel_slope, offset);
+        }
     }
     return search_start(ftol, guess);
 }
@@ -633,10 +875,12 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
     var s = search_next(q);
     var ev = eval_contact(d, ctx, which, s);
     (*st).evals += 1u;
-    let code = search_update(&q, s, balance_of(ctx, which, ev.tr));
+    let code = search_update(&q, s, balance_of(ctx, which, ev.tr), balance_part(ctx, which, ev.dtr));
     (*st).q = q;
     let tr_prev = (*st).tr_last;
+    let dtr_prev = (*st).dtr_last;
     (*st).tr_last = ev.tr;
+    (*st).dtr_last = ev.dtr;
     // Past the slip in the direction of flow the traction cannot carry the demand (gross
     // slip); the other way nothing brings the balance down (physics::cavity::BracketError).
     let flow = flow_of(ctx);
@@ -661,6 +905,18 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
             let tr = tr_prev + w * (ev.tr - tr_prev);
             ev.st = contact_state_at(d, ctx, which, s);
             ev.tr = tr;
+        }
+        if (code == SEARCH_ROOT_TAYLOR) {
+            // A model step from the last evaluation (b) past the one before it (a): the
+            // contact state there (no integral), the traction stepped along the rate
+            // consistent with the two, the secant plus half the change of their rates
+            // (Recent::recall).
+            let a = q.prev.x;
+            let b = s;
+            s = q.x;
+            let rate = (ev.tr - tr_prev) / (b - a) + 0.5 * (ev.dtr - dtr_prev);
+            ev.tr = ev.tr + rate * (s - b);
+            ev.st = contact_state_at(d, ctx, which, s);
         }
         if (which == 0u) {
             (*st).s_in = s;

@@ -15,24 +15,36 @@ fn viscosity_guarded(d: DesignGpu, p: f32) -> f32 {
     return exp(min(ln_viscosity(d, p), 80.0));
 }
 
+// H ∝ |V_f|^0.67 (physics::lubricant::FILM_SPEED_EXPONENT, Eq. 20).
+const FILM_SPEED_EXPONENT: f32 = 0.67;
+
 fn film_thickness(d: DesignGpu, vf: f32, rx: f32, q: f32, e_prime: f32, k: f32) -> f32 {
     let u = abs(vf) * d.eta0 / (e_prime * rx);
     let g = e_prime * d.pressure_viscosity;
     let w = q / (e_prime * rx * rx);
-    return 2.69 * rx * pow(u, 0.67) * pow(g, 0.53) * pow(w, -0.067) * (1.0 - 0.61 * exp(-0.73 * k));
+    return 2.69 * rx * pow(u, FILM_SPEED_EXPONENT) * pow(g, 0.53) * pow(w, -0.067) * (1.0 - 0.61 * exp(-0.73 * k));
 }
 
 // τ = τ_L (1 − exp(−η|V|/(τ_L H))) in log form.
 fn shear_stress(d: DesignGpu, p: f32, v: f32, h: f32) -> f32 {
+    return shear_stress_rate(d, p, v, h).x;
+}
+
+// (τ, g) with g = ∂τ/∂ln|V| = τ_L x e^(−x) (= −∂τ/∂ln H), x = η|V|/(τ_L H), from the same
+// expm1 as τ; 0 where τ is saturated (physics::lubricant::Rheology::shear_stress_rate). Where
+// only τ is used the compiler drops g (a few multiplies).
+fn shear_stress_rate(d: DesignGpu, p: f32, v: f32, h: f32) -> vec2<f32> {
     let tau_l = limiting_shear_stress(d, p);
     if (v <= 0.0 || tau_l <= 0.0) {
-        return 0.0;
+        return vec2<f32>(0.0, 0.0);
     }
     let ln_x = ln_viscosity(d, p) + log(v) - log(tau_l * h);
     if (ln_x > 4.0) {
-        return tau_l;
+        return vec2<f32>(tau_l, 0.0);
     }
-    return -tau_l * expm1_f32(-exp(ln_x));
+    let x = exp(ln_x);
+    let em = expm1_f32(-x);
+    return vec2<f32>(-tau_l * em, tau_l * x * (1.0 + em));
 }
 
 // Where the film turns from Newtonian to limiting shear (physics::lubricant::newtonian_transition):

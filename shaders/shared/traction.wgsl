@@ -31,6 +31,51 @@ struct TractionState {
     omega_spin: f32,
 }
 
+// The slip-derivative of Eq. 17 on the same nodes (physics::traction::traction_rate): set on
+// the cavity kernel's Newton step pipeline only (gpu::KernelPipeline, `step_rate`). Off, every
+// rate sum below is dead code the compiler drops, and the integral costs what it did.
+override WITH_RATE: bool = false;
+
+// The contact state's rate per unit slip (physics::traction::StateRate): the kinematics'
+// and d ln H (the film follows the mean speed, Eq. 20).
+struct StateRate {
+    v_slip: f32,
+    v_side: f32,
+    omega_spin: f32,
+    ln_film: f32,
+}
+
+// Eq. 17's (F_x, F_y, M_z) and, with WITH_RATE, their rate along a StateRate (else 0).
+struct TractionRate {
+    t: vec3<f32>,
+    dt: vec3<f32>,
+}
+
+// The sums along one pole-centred ray (physics::traction::RaySums): Σ wρτ, Σ wρ²τ for the
+// traction; with WITH_RATE, Σ wτ, Σ wg, Σ wgρ, Σ wgρ² for its rate (g = ∂τ/∂ln|V|).
+struct RaySums {
+    s0: f32,
+    s1: f32,
+    t0: f32,
+    g0: f32,
+    g1: f32,
+    g2: f32,
+}
+
+// One node (ρ, weight·dρ/dt) with (τ, g) at it.
+fn ray_node(r: ptr<function, RaySums>, wd: f32, rho: f32, tg: vec2<f32>) {
+    let f = wd * rho * tg.x;
+    (*r).s0 += f;
+    (*r).s1 += f * rho;
+    if (WITH_RATE) {
+        (*r).t0 += wd * tg.x;
+        let h = wd * tg.y;
+        (*r).g0 += h;
+        (*r).g1 += h * rho;
+        (*r).g2 += h * rho * rho;
+    }
+}
+
 fn node_radial_x(i: u32) -> f32 {
     return wg_nodes[i];
 }
@@ -174,7 +219,9 @@ fn ray_scale(s: TractionState, sphi: f32, cphi: f32) -> f32 {
     return sqrt(s.b * s.b * sphi * sphi + s.a * s.a * cphi * cphi);
 }
 
-fn add_ray(acc: vec3<f32>, s: TractionState, up: f32, vp: f32, cphi: f32, sphi: f32, wphi: f32, s0: f32, s1: f32) -> vec3<f32> {
+// Add one ray's contribution in direction φ (weight wphi) to the unit-disk integrals and,
+// with WITH_RATE, their rates (physics::traction::add_ray).
+fn add_ray(acc: ptr<function, TractionRate>, s: TractionState, rate: StateRate, up: f32, vp: f32, cphi: f32, sphi: f32, wphi: f32, r: RaySums) {
     let a = s.a;
     let b = s.b;
     let sg = select(-1.0, 1.0, s.omega_spin >= 0.0);
@@ -182,7 +229,25 @@ fn add_ray(acc: vec3<f32>, s: TractionState, up: f32, vp: f32, cphi: f32, sphi: 
     let dx = -b * sphi / sp * sg;
     let dy = a * cphi / sp * sg;
     let lever0 = a * a * up * cphi + b * b * vp * sphi;
-    return acc + vec3<f32>(wphi * dx * s0, wphi * dy * s0, wphi * sg / sp * (lever0 * s0 + sp * sp * s1));
+    (*acc).t += vec3<f32>(wphi * dx * r.s0, wphi * dy * r.s0, wphi * sg / sp * (lever0 * r.s0 + sp * sp * r.s1));
+    if (WITH_RATE) {
+        // δV = c₀ + ρ δω sp sgn(ω) ê along the ray.
+        let c0x = rate.v_slip - rate.omega_spin * b * vp;
+        let c0y = rate.v_side + rate.omega_spin * a * up;
+        let e_c = dx * c0x + dy * c0y;
+        let px = c0x - e_c * dx;
+        let py = c0y - e_c * dy;
+        let spr = abs(s.omega_spin) * sp;
+        let k = rate.omega_spin / s.omega_spin - rate.ln_film;
+        let along = e_c * r.g0 / spr + k * r.g1;
+        let m0 = a * up * py - b * vp * px;
+        let m1 = a * cphi * py - b * sphi * px;
+        (*acc).dt += wphi * vec3<f32>(
+            dx * along + px * r.t0 / spr,
+            dy * along + py * r.t0 / spr,
+            sg / sp * (lever0 * along + sp * sp * (e_c * r.g1 / spr + k * r.g2)) + (m0 * r.t0 + m1 * r.s0) / spr,
+        );
+    }
 }
 
 // Radial grading around the Newtonian-to-limiting-shear ring (physics::traction::EdgeMap):
@@ -460,8 +525,8 @@ fn fan_ray(f: Fan, k: u32) -> vec2<f32> {
     return vec2<f32>(f.end * sin(chi), PI * fan_angle_w(f.level, k) * f.end * cos(chi));
 }
 
-fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {
-    var acc = vec3<f32>(0.0);
+fn pole_rule_inside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, vp: f32) -> TractionRate {
+    var acc = TractionRate(vec3<f32>(0.0), vec3<f32>(0.0));
     let p2 = up * up + vp * vp;
     let one_m_p2 = 1.0 - p2;
     let speed_scale = abs(s.omega_spin);
@@ -487,8 +552,7 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
         let speed_per_rho = speed_scale * sp;
         // Panel A: the Newtonian zone around the pole.
         let rho_zone = pole_zone_radius(d, s, p_pole, speed_per_rho);
-        var s0 = 0.0;
-        var s1 = 0.0;
+        var sums = RaySums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         var u_len = 1.0;
         if (zone_on) {
             // A smooth min(8 ρ_zone, ρ_max / 2).
@@ -497,10 +561,8 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
             for (var i = 0u; i < nr; i++) {
                 let rho = rho_a * ray_radial_x(fan.band, i);
                 let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
-                let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-                let f = ray_radial_w(fan.band, i) * rho_a * rho * tau;
-                s0 += f;
-                s1 += f * rho;
+                let tg = shear_stress_rate(d, s.p0 * root, speed_per_rho * rho, s.film);
+                ray_node(&sums, ray_radial_w(fan.band, i) * rho_a, rho, tg);
             }
         }
         // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
@@ -512,18 +574,16 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f3
             let rho = rho_max * (1.0 - u * u);
             let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
             let wd = ray_radial_w(fan.band, i) * du * 2.0 * rho_max * u;
-            let tau = shear_stress(d, s.p0 * root, speed_per_rho * rho, s.film);
-            let f = wd * rho * tau;
-            s0 += f;
-            s1 += f * rho;
+            let tg = shear_stress_rate(d, s.p0 * root, speed_per_rho * rho, s.film);
+            ray_node(&sums, wd, rho, tg);
         }
-        acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
+        add_ray(&acc, s, rate, up, vp, cphi, sphi, wphi, sums);
     }
     return acc;
 }
 
-fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f32> {
-    var acc = vec3<f32>(0.0);
+fn pole_rule_outside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, vp: f32) -> TractionRate {
+    var acc = TractionRate(vec3<f32>(0.0), vec3<f32>(0.0));
     let pm = sqrt(up * up + vp * vp);
     let phi0 = atan2(-vp, -up);
     let speed_scale = abs(s.omega_spin);
@@ -541,8 +601,7 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
         let mid = pm * cos(off);
         let sp = ray_scale(s, sphi, cphi);
         let speed_per_rho = speed_scale * sp;
-        var s0 = 0.0;
-        var s1 = 0.0;
+        var sums = RaySums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         // The chord in two halves, each from its own edge.
         for (var end_i = 0u; end_i < 2u; end_i++) {
             let end_sign = select(1.0, -1.0, end_i == 0u);
@@ -555,13 +614,11 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
                 let ct = cos(th);
                 let rho = mid + end_sign * half_len * ct;
                 let wd = 0.5 * PI * ray_radial_w(fan.band, i) * um.y * half_len * st;
-                let tau = shear_stress(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
-                let f = wd * rho * tau;
-                s0 += f;
-                s1 += f * rho;
+                let tg = shear_stress_rate(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
+                ray_node(&sums, wd, rho, tg);
             }
         }
-        acc = add_ray(acc, s, up, vp, cphi, sphi, wphi, s0, s1);
+        add_ray(&acc, s, rate, up, vp, cphi, sphi, wphi, sums);
     }
     return acc;
 }
@@ -570,8 +627,8 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, up: f32, vp: f32) -> vec3<f
 // all n_angle × n_radial nodes lost ~sqrt(n) ulp of the total (at the converged states of
 // `tcvt validate`'s points: |ΔF_x/F_x| up to 5.6e-5 with the single sum, 1.2e-5 so; a
 // compensated sum over the rays on top changed no digit; docs/gpu.md, "Item 3's margin").
-fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
-    var acc = vec3<f32>(0.0);
+fn far_rule(d: DesignGpu, s: TractionState, rate: StateRate) -> TractionRate {
+    var acc = TractionRate(vec3<f32>(0.0), vec3<f32>(0.0));
     let n_psi = params.n_angle;
     let wpsi = 2.0 * PI / f32(n_psi);
     let a = s.a;
@@ -585,6 +642,7 @@ fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
         let vy_e = s.v_side + w * a * cps;
         let edge = edge_on(d, s, 0.5 * PI, sqrt(vx_e * vx_e + vy_e * vy_e), 1.0);
         var part = vec3<f32>(0.0);
+        var dpart = vec3<f32>(0.0);
         for (var i = 0u; i < params.n_radial; i++) {
             // r = cos(πu/2), sqrt(1 − r²) = sin(πu/2): u = 0 at the edge.
             let um = edge_map(edge, node_radial_x(i));
@@ -598,28 +656,47 @@ fn far_rule(d: DesignGpu, s: TractionState) -> vec3<f32> {
             let speed = sqrt(vx * vx + vy * vy);
             // (no `continue`: see the note on loops in shared/cavity.wgsl)
             if (speed > 0.0) {
-                let tau = shear_stress(d, s.p0 * root, speed, s.film);
+                let tg = shear_stress_rate(d, s.p0 * root, speed, s.film);
+                let tau = tg.x;
                 let f = wpsi * 0.5 * PI * node_radial_w(i) * um.y * r * root * tau / speed;
                 part += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
+                if (WITH_RATE) {
+                    // Node by node, as physics::traction::far_rule: d(τ V/|V|).
+                    let wn = wpsi * 0.5 * PI * node_radial_w(i) * um.y * r * root / speed;
+                    let dvx = rate.v_slip - rate.omega_spin * y;
+                    let dvy = rate.v_side + rate.omega_spin * x;
+                    let along = ((tg.y - tau) * (vx * dvx + vy * dvy) / (speed * speed) - tg.y * rate.ln_film) * wn;
+                    let dtx = along * vx + f * dvx;
+                    let dty = along * vy + f * dvy;
+                    dpart += vec3<f32>(dtx, dty, x * dty - y * dtx);
+                }
             }
         }
-        acc += part;
+        acc.t += part;
+        acc.dt += dpart;
     }
     return acc;
 }
 
 // F_S, F_SS, M_S on the driven body (vec3(fx, fy, mz)).
 fn traction(d: DesignGpu, s: TractionState) -> vec3<f32> {
+    return traction_rate(d, s, StateRate(0.0, 0.0, 0.0, 0.0)).t;
+}
+
+// traction() and, with WITH_RATE, its rate along `rate` (physics::traction::traction_rate;
+// 0 without WITH_RATE).
+fn traction_rate(d: DesignGpu, s: TractionState, rate: StateRate) -> TractionRate {
     let c = classify(s);
-    var t = vec3<f32>(0.0);
+    var t = TractionRate(vec3<f32>(0.0), vec3<f32>(0.0));
     if (c.kind == RULE_REST) {
         return t;
     } else if (c.kind == RULE_FAR) {
-        t = far_rule(d, s);
+        t = far_rule(d, s, rate);
     } else if (c.kind == RULE_INSIDE) {
-        t = pole_rule_inside(d, s, c.up, c.vp);
+        t = pole_rule_inside(d, s, rate, c.up, c.vp);
     } else {
-        t = pole_rule_outside(d, s, c.up, c.vp);
+        t = pole_rule_outside(d, s, rate, c.up, c.vp);
     }
-    return t * (s.a * s.b);
+    let ab = s.a * s.b;
+    return TractionRate(t.t * ab, t.dt * ab);
 }

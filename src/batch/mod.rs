@@ -18,7 +18,7 @@ pub mod validate;
 use crate::design::Design;
 use crate::gpu::{GpuContext, GpuError};
 use crate::physics::{solve, solve_from, CavityResult, OperatingPoint, SlipGuess, SolverConfig};
-pub use gpu::GpuSolver;
+pub use gpu::{search_figures, GpuSolver, SearchFigure};
 use rayon::prelude::*;
 
 /// Smallest batch `--backend auto` sends to a GPU; smaller ones are solved on the CPU.

@@ -56,19 +56,29 @@ pub enum GpuSearch {
     /// extrapolation, inverse quadratic interpolation with Brent's safeguard, secant finish)
     /// in forward flow; reverse flow stays bracketed, as on the CPU.
     Guided = 1,
+    /// The cold safeguarded Newton search of `physics::cavity::root_newton` on the traction's
+    /// slip-derivative (`physics::traction::traction_rate` in WGSL, the step pipeline compiled
+    /// with `WITH_RATE`), in forward flow; on the full rule throughout (the CPU's coarse
+    /// first phase, `SolverConfig::coarse_rule`, is not ported); reverse flow stays
+    /// bracketed, as on the CPU.
+    Newton = 2,
 }
 
 impl GpuSearch {
     /// The kernel's search for a solver configuration, the CPU's cold path
-    /// (`physics::cavity::solve_from` without a guess; docs/gpu.md). The kernel has no slope
-    /// of the traction integral, so the CPU's Newton search runs guided on the GPU.
+    /// (`physics::cavity::solve_from` without a guess; docs/gpu.md).
     pub fn of(search: Search) -> GpuSearch {
         match search {
-            Search::Newton | Search::Guided => GpuSearch::Guided,
+            Search::Newton => GpuSearch::Newton,
+            Search::Guided => GpuSearch::Guided,
             Search::Bracketed => GpuSearch::Bracketed,
         }
     }
 }
+
+/// The WGSL pipeline-overridable constant that turns the traction's slip-derivative on
+/// (shaders/shared/traction.wgsl); off, the integral costs what it did before.
+pub const WITH_RATE: &str = "WITH_RATE";
 
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
@@ -137,6 +147,8 @@ pub struct KernelPipeline {
 pub struct Passes {
     pub init: wgpu::ComputePipeline,
     pub step: wgpu::ComputePipeline,
+    /// `step` compiled with [`WITH_RATE`] on (the Newton search's pass).
+    pub step_rate: wgpu::ComputePipeline,
     /// Size of the WGSL state struct (naga's layout) [bytes].
     pub state_bytes: usize,
 }
@@ -175,21 +187,26 @@ impl KernelPipeline {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let make = |entry: &str| {
+        let make_with = |entry: &str, constants: &[(&str, f64)]| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(spec.name),
                 layout: Some(&pipeline_layout),
                 module: &module,
                 entry_point: Some(entry),
-                compilation_options: Default::default(),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
                 cache: None,
             })
         };
+        let make = |entry: &str| make_with(entry, &[]);
         let pipeline = make(spec.entry);
         let passes = match &spec.passes {
             Some(p) => Some(Passes {
                 init: make(p.init),
                 step: make(p.step),
+                step_rate: make_with(p.step, &[(WITH_RATE, 1.0)]),
                 state_bytes: wgsl_struct_size(kernel, p.state)?,
             }),
             None => None,
@@ -499,7 +516,13 @@ fn dispatch<I: WgslType + DesignIndexed, O: WgslType>(
         let out_bytes = (n * std::mem::size_of::<O>()) as u64;
         let groups = (n as u32).div_ceil(WORKGROUP_SIZE);
         if let Some(passes) = &kp.passes {
-            run_passes(device, queue, bufs, passes, groups, base.max_iter)?;
+            // The Newton search integrates the slip-derivative too (WITH_RATE).
+            let step = if base.search == GpuSearch::Newton as u32 {
+                &passes.step_rate
+            } else {
+                &passes.step
+            };
+            run_passes(device, queue, bufs, (&passes.init, step), groups, base.max_iter)?;
         }
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some(spec.name),
@@ -559,7 +582,7 @@ fn run_passes(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     bufs: &ChunkBuffers,
-    passes: &Passes,
+    (init, step): (&wgpu::ComputePipeline, &wgpu::ComputePipeline),
     groups: u32,
     max_iter: u32,
 ) -> Result<(), GpuError> {
@@ -573,7 +596,7 @@ fn run_passes(
         pass.dispatch_workgroups(groups, 1, 1);
     };
     let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("init") });
-    one(&mut enc, &passes.init);
+    one(&mut enc, init);
     queue.submit(Some(enc.finish()));
     // The shader stops a search after 2·(max_iter + 80) evaluations; one more group ends it.
     let max_groups = (2 * (max_iter + 80)).div_ceil(STEPS_PER_SUBMIT) + 1;
@@ -581,7 +604,7 @@ fn run_passes(
         queue.write_buffer(&bufs.bound.active, 0, &[0u8; 16]);
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
         for _ in 0..STEPS_PER_SUBMIT {
-            one(&mut enc, &passes.step);
+            one(&mut enc, step);
         }
         enc.copy_buffer_to_buffer(&bufs.bound.active, 0, &bufs.active_staging, 0, 16);
         queue.submit(Some(enc.finish()));
