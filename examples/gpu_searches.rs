@@ -1,8 +1,9 @@
 //! The GPU kernel's root searches against each other on `tcvt validate`'s random points
 //! (`batch::validate::random_jobs`): solves/s (one run, the fastest of three rounds each,
 //! searches interleaved), traction evaluations per solve, and the largest deviation of the
-//! Newton search's outputs from the guided search's on the points both solve `ok`.
-//! `cargo run --release --example gpu_searches [-- POINTS [SEED]]` (default 2000, seed 1).
+//! Newton search's outputs from the guided search's.
+//! `cargo run --release --example gpu_searches [-- POINTS [SEED [SEARCHES]]]` (default 2000
+//! points, seed 1, SEARCHES `bracketed,guided,newton`).
 
 use tcvt::batch::validate::random_jobs;
 use tcvt::batch::{search_figures, GpuSolver};
@@ -13,48 +14,57 @@ fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let n: usize = args.first().map_or(Ok(2000), |a| a.parse())?;
     let seed: u64 = args.get(1).map_or(Ok(1), |a| a.parse())?;
+    let searches = args
+        .get(2)
+        .map_or("bracketed,guided,newton", |s| s.as_str())
+        .split(',')
+        .map(|s| match s {
+            "bracketed" => Ok(Search::Bracketed),
+            "guided" => Ok(Search::Guided),
+            "newton" => Ok(Search::Newton),
+            other => anyhow::bail!("search {other:?}: allowed bracketed, guided, newton"),
+        })
+        .collect::<anyhow::Result<Vec<Search>>>()?;
     let ctx = GpuContext::new()?;
     let adapter = format!("{} ({})", ctx.summary.name, ctx.summary.backend);
     let solver = GpuSolver::new(ctx)?;
     let (designs, jobs) = random_jobs(n, seed);
     let cfg = SolverConfig::default();
-    let searches = [Search::Bracketed, Search::Guided, Search::Newton];
     let figs = search_figures(&solver, &designs, &jobs, &cfg, &searches, 3)?;
     println!("adapter {adapter}; {n} points, seed {seed}");
     for f in &figs {
         println!(
-            "{:?}: {:.0} solves/s, {:.2} evaluations per solve ({:.2} per ok solve)",
+            "{:?}: {:.1} solves/s, {:.3} evaluations per solve ({:.3} per ok solve)",
             f.search, f.solves_per_s, f.evaluations_per_solve, f.evaluations_per_ok_solve
         );
     }
-    let guided = solver.solve(
-        &designs,
-        &jobs,
-        &SolverConfig {
-            search: Search::Guided,
-            ..cfg.clone()
-        },
-    )?;
-    let newton = solver.solve(&designs, &jobs, &cfg)?;
-    let statuses = guided
-        .iter()
-        .zip(&newton)
-        .filter(|(g, n)| g.status != n.status)
-        .count();
+    if !(searches.contains(&Search::Guided) && searches.contains(&Search::Newton)) {
+        return Ok(());
+    }
+    let on = |search| SolverConfig {
+        search,
+        ..cfg.clone()
+    };
+    let guided = solver.solve(&designs, &jobs, &on(Search::Guided))?;
+    let newton = solver.solve(&designs, &jobs, &on(Search::Newton))?;
+    let statuses = guided.iter().zip(&newton).filter(|(g, n)| g.status != n.status).count();
     let (mut d_eff, mut d_ratio, mut d_slip) = (0.0f64, 0.0f64, 0.0f64);
-    for (g, nw) in guided.iter().zip(&newton) {
+    let mut worst = 0;
+    for (i, (g, nw)) in guided.iter().zip(&newton).enumerate() {
         if g.status == Status::Ok && nw.status == Status::Ok {
+            if (g.efficiency - nw.efficiency).abs() > d_eff {
+                worst = i;
+            }
             d_eff = d_eff.max((g.efficiency - nw.efficiency).abs());
             d_ratio = d_ratio.max((g.ratio - nw.ratio).abs() / g.ratio.abs());
-            d_slip = d_slip.max(
-                (g.slip_in - nw.slip_in)
-                    .abs()
-                    .max((g.slip_out - nw.slip_out).abs()),
-            );
+            d_slip = d_slip.max((g.slip_in - nw.slip_in).abs().max((g.slip_out - nw.slip_out).abs()));
         }
     }
     println!(
-        "newton vs guided: {statuses} status differences; worst |Δefficiency| {d_eff:.2e}, ratio rel {d_ratio:.2e}, |Δslip| {d_slip:.2e}"
+        "newton vs guided: {statuses} status differences; on both ok: worst |Δefficiency| {d_eff:.2e}, ratio rel {d_ratio:.2e}, |Δslip| {d_slip:.2e}"
     );
+    if std::env::var("DUMP").is_ok() {
+        println!("worst efficiency at {worst}: {:?}\nguided {:#?}\nnewton {:#?}", jobs[worst], guided[worst], newton[worst]);
+    }
     Ok(())
 }

@@ -25,11 +25,16 @@ fn step_main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invoc
     if (i >= params.count) {
         return;
     }
-    var st = state[i];
-    if (st.running == 0u) {
+    if (state[i].running == 0u) {
         return;
     }
-    cavity_step(designs[inputs[i].design], &st);
+    // The integral first, with only the context, the balance and the slip live across it;
+    // the whole state is read after it (shared/cavity.wgsl, cavity_step).
+    let d = designs[inputs[i].design];
+    let s = cavity_step_slip(state[i].q);
+    let ev = eval_contact(d, state[i].ctx, state[i].which, s);
+    var st = state[i];
+    cavity_step(d, &st, s, ev);
     state[i] = st;
     if (st.running != 0u) {
         atomicAdd(&running_count, 1u);

@@ -307,7 +307,8 @@ const SEARCH_ROOT_TAYLOR: u32 = 6u;
 // Take the balance value f and its slope df at slip s; returns one of SEARCH_*.
 fn search_update(q: ptr<function, Search>, s: f32, f: f32, df: f32) -> u32 {
     let stage = (*q).stage;
-    if (stage == STAGE_N) {
+    // Only the WITH_RATE pipeline runs the Newton search: elsewhere its code is dead.
+    if (WITH_RATE && stage == STAGE_N) {
         return newton_update(q, s, f, df);
     }
     if (stage >= STAGE_G0) {
@@ -865,15 +866,22 @@ fn balance_start(ctx: SolveCtx, ftol: f32, guess: f32, rel_slope: f32, offset: f
 
 // One traction evaluation of the running search: s_in on the input-disk torque balance
 // (which = 0), then s_out on the roller balance about its axis (which = 1).
-fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>) {
+// The step is in two halves so that little is live across the integral (shaders/cavity.wgsl
+// `step_main` evaluates between them; the state is read whole only after the integral): the
+// slip to evaluate next, then (cavity_step) the search's update with that evaluation.
+fn cavity_step_slip(q: Search) -> f32 {
+    return search_next(q);
+}
+
+fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>, s_eval: f32, ev_eval: Eval) {
     if ((*st).running == 0u) {
         return;
     }
     let which = (*st).which;
     let ctx = (*st).ctx;
     var q = (*st).q;
-    var s = search_next(q);
-    var ev = eval_contact(d, ctx, which, s);
+    var s = s_eval;
+    var ev = ev_eval;
     (*st).evals += 1u;
     let code = search_update(&q, s, balance_of(ctx, which, ev.tr), balance_part(ctx, which, ev.dtr));
     (*st).q = q;

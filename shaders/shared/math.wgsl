@@ -15,6 +15,25 @@ fn expm1_f32(y: f32) -> f32 {
     return exp(y) - 1.0;
 }
 
+// expm1_f32 without a loop: the same Taylor terms (to y¹⁰/10!) in Horner form for
+// |y| < 0.5. The traction's rate takes it (shared/lubricant.wgsl, shear_stress_rate): with
+// the loop, the integral with the rate ran 1.6x slower than without on lavapipe.
+fn expm1_horner(y: f32) -> f32 {
+    if (abs(y) < 0.5) {
+        let t = 1.0 + y / 10.0;
+        let t9 = 1.0 + y / 9.0 * t;
+        let t8 = 1.0 + y / 8.0 * t9;
+        let t7 = 1.0 + y / 7.0 * t8;
+        let t6 = 1.0 + y / 6.0 * t7;
+        let t5 = 1.0 + y / 5.0 * t6;
+        let t4 = 1.0 + y / 4.0 * t5;
+        let t3 = 1.0 + y / 3.0 * t4;
+        let t2 = 1.0 + y / 2.0 * t3;
+        return y * t2;
+    }
+    return exp(y) - 1.0;
+}
+
 // 1 − cos φ without cancellation.
 fn one_minus_cos(phi: f32) -> f32 {
     let s = sin(0.5 * phi);

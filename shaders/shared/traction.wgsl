@@ -51,29 +51,25 @@ struct TractionRate {
     dt: vec3<f32>,
 }
 
-// The sums along one pole-centred ray (physics::traction::RaySums): Σ wρτ, Σ wρ²τ for the
-// traction; with WITH_RATE, Σ wτ, Σ wg, Σ wgρ, Σ wgρ² for its rate (g = ∂τ/∂ln|V|).
-struct RaySums {
-    s0: f32,
-    s1: f32,
-    t0: f32,
-    g0: f32,
-    g1: f32,
-    g2: f32,
+// The sums along one pole-centred ray (physics::traction::RaySums), as values (the node loops
+// hold plain vectors, as the integral without the rate did): (Σ wρτ, Σ wρ²τ) for the traction, and with WITH_RATE (Σ wτ, Σ wg, Σ wgρ,
+// Σ wgρ²) for its rate (g = ∂τ/∂ln|V|). One node: (ρ, weight·dρ/dt) with (τ, g) at it.
+// (τ, g) at a node with WITH_RATE, (τ, 0) without: the plain integral keeps shear_stress.
+fn shear_tau(d: DesignGpu, p: f32, v: f32, h: f32) -> vec2<f32> {
+    if (WITH_RATE) {
+        return shear_stress_rate(d, p, v, h);
+    }
+    return vec2<f32>(shear_stress(d, p, v, h), 0.0);
 }
 
-// One node (ρ, weight·dρ/dt) with (τ, g) at it.
-fn ray_node(r: ptr<function, RaySums>, wd: f32, rho: f32, tg: vec2<f32>) {
+fn node_sums(wd: f32, rho: f32, tg: vec2<f32>) -> vec2<f32> {
     let f = wd * rho * tg.x;
-    (*r).s0 += f;
-    (*r).s1 += f * rho;
-    if (WITH_RATE) {
-        (*r).t0 += wd * tg.x;
-        let h = wd * tg.y;
-        (*r).g0 += h;
-        (*r).g1 += h * rho;
-        (*r).g2 += h * rho * rho;
-    }
+    return vec2<f32>(f, f * rho);
+}
+
+fn node_rate_sums(wd: f32, rho: f32, tg: vec2<f32>) -> vec4<f32> {
+    let h = wd * tg.y;
+    return vec4<f32>(wd * tg.x, h, h * rho, h * rho * rho);
 }
 
 fn node_radial_x(i: u32) -> f32 {
@@ -221,7 +217,7 @@ fn ray_scale(s: TractionState, sphi: f32, cphi: f32) -> f32 {
 
 // Add one ray's contribution in direction φ (weight wphi) to the unit-disk integrals and,
 // with WITH_RATE, their rates (physics::traction::add_ray).
-fn add_ray(acc: ptr<function, TractionRate>, s: TractionState, rate: StateRate, up: f32, vp: f32, cphi: f32, sphi: f32, wphi: f32, r: RaySums) {
+fn add_ray(acc: TractionRate, s: TractionState, rate: StateRate, up: f32, vp: f32, cphi: f32, sphi: f32, wphi: f32, sv: vec2<f32>, gv: vec4<f32>) -> TractionRate {
     let a = s.a;
     let b = s.b;
     let sg = select(-1.0, 1.0, s.omega_spin >= 0.0);
@@ -229,7 +225,8 @@ fn add_ray(acc: ptr<function, TractionRate>, s: TractionState, rate: StateRate, 
     let dx = -b * sphi / sp * sg;
     let dy = a * cphi / sp * sg;
     let lever0 = a * a * up * cphi + b * b * vp * sphi;
-    (*acc).t += vec3<f32>(wphi * dx * r.s0, wphi * dy * r.s0, wphi * sg / sp * (lever0 * r.s0 + sp * sp * r.s1));
+    var out = acc;
+    out.t += vec3<f32>(wphi * dx * sv.x, wphi * dy * sv.x, wphi * sg / sp * (lever0 * sv.x + sp * sp * sv.y));
     if (WITH_RATE) {
         // δV = c₀ + ρ δω sp sgn(ω) ê along the ray.
         let c0x = rate.v_slip - rate.omega_spin * b * vp;
@@ -239,15 +236,17 @@ fn add_ray(acc: ptr<function, TractionRate>, s: TractionState, rate: StateRate, 
         let py = c0y - e_c * dy;
         let spr = abs(s.omega_spin) * sp;
         let k = rate.omega_spin / s.omega_spin - rate.ln_film;
-        let along = e_c * r.g0 / spr + k * r.g1;
+        // gv = (Σ wτ, Σ wg, Σ wgρ, Σ wgρ²).
+        let along = e_c * gv.y / spr + k * gv.z;
         let m0 = a * up * py - b * vp * px;
         let m1 = a * cphi * py - b * sphi * px;
-        (*acc).dt += wphi * vec3<f32>(
-            dx * along + px * r.t0 / spr,
-            dy * along + py * r.t0 / spr,
-            sg / sp * (lever0 * along + sp * sp * (e_c * r.g1 / spr + k * r.g2)) + (m0 * r.t0 + m1 * r.s0) / spr,
+        out.dt += wphi * vec3<f32>(
+            dx * along + px * gv.x / spr,
+            dy * along + py * gv.x / spr,
+            sg / sp * (lever0 * along + sp * sp * (e_c * gv.z / spr + k * gv.w)) + (m0 * gv.x + m1 * sv.x) / spr,
         );
     }
+    return out;
 }
 
 // Radial grading around the Newtonian-to-limiting-shear ring (physics::traction::EdgeMap):
@@ -552,7 +551,8 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, vp
         let speed_per_rho = speed_scale * sp;
         // Panel A: the Newtonian zone around the pole.
         let rho_zone = pole_zone_radius(d, s, p_pole, speed_per_rho);
-        var sums = RaySums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        var sv = vec2<f32>(0.0);
+        var gv = vec4<f32>(0.0);
         var u_len = 1.0;
         if (zone_on) {
             // A smooth min(8 ρ_zone, ρ_max / 2).
@@ -561,8 +561,12 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, vp
             for (var i = 0u; i < nr; i++) {
                 let rho = rho_a * ray_radial_x(fan.band, i);
                 let root = sqrt(max((rho_max - rho) * (rho + 2.0 * sq - rho_max), 0.0));
-                let tg = shear_stress_rate(d, s.p0 * root, speed_per_rho * rho, s.film);
-                ray_node(&sums, ray_radial_w(fan.band, i) * rho_a, rho, tg);
+                let tg = shear_tau(d, s.p0 * root, speed_per_rho * rho, s.film);
+                let wd = ray_radial_w(fan.band, i) * rho_a;
+                sv += node_sums(wd, rho, tg);
+                if (WITH_RATE) {
+                    gv += node_rate_sums(wd, rho, tg);
+                }
             }
         }
         // Panel B: ρ = ρ_max (1 − u²), u ∈ [0, u_len], graded at the edge ring.
@@ -574,10 +578,13 @@ fn pole_rule_inside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, vp
             let rho = rho_max * (1.0 - u * u);
             let root = sqrt(max(rho_max * (2.0 * sq - rho_max * u * u), 0.0)) * u;
             let wd = ray_radial_w(fan.band, i) * du * 2.0 * rho_max * u;
-            let tg = shear_stress_rate(d, s.p0 * root, speed_per_rho * rho, s.film);
-            ray_node(&sums, wd, rho, tg);
+            let tg = shear_tau(d, s.p0 * root, speed_per_rho * rho, s.film);
+            sv += node_sums(wd, rho, tg);
+            if (WITH_RATE) {
+                gv += node_rate_sums(wd, rho, tg);
+            }
         }
-        add_ray(&acc, s, rate, up, vp, cphi, sphi, wphi, sums);
+        acc = add_ray(acc, s, rate, up, vp, cphi, sphi, wphi, sv, gv);
     }
     return acc;
 }
@@ -601,7 +608,8 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, v
         let mid = pm * cos(off);
         let sp = ray_scale(s, sphi, cphi);
         let speed_per_rho = speed_scale * sp;
-        var sums = RaySums(0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        var sv = vec2<f32>(0.0);
+        var gv = vec4<f32>(0.0);
         // The chord in two halves, each from its own edge.
         for (var end_i = 0u; end_i < 2u; end_i++) {
             let end_sign = select(1.0, -1.0, end_i == 0u);
@@ -614,11 +622,14 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, v
                 let ct = cos(th);
                 let rho = mid + end_sign * half_len * ct;
                 let wd = 0.5 * PI * ray_radial_w(fan.band, i) * um.y * half_len * st;
-                let tg = shear_stress_rate(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
-                ray_node(&sums, wd, rho, tg);
+                let tg = shear_tau(d, s.p0 * half_len * st, speed_per_rho * rho, s.film);
+                sv += node_sums(wd, rho, tg);
+                if (WITH_RATE) {
+                    gv += node_rate_sums(wd, rho, tg);
+                }
             }
         }
-        add_ray(&acc, s, rate, up, vp, cphi, sphi, wphi, sums);
+        acc = add_ray(acc, s, rate, up, vp, cphi, sphi, wphi, sv, gv);
     }
     return acc;
 }
@@ -628,7 +639,8 @@ fn pole_rule_outside(d: DesignGpu, s: TractionState, rate: StateRate, up: f32, v
 // `tcvt validate`'s points: |ΔF_x/F_x| up to 5.6e-5 with the single sum, 1.2e-5 so; a
 // compensated sum over the rays on top changed no digit; docs/gpu.md, "Item 3's margin").
 fn far_rule(d: DesignGpu, s: TractionState, rate: StateRate) -> TractionRate {
-    var acc = TractionRate(vec3<f32>(0.0), vec3<f32>(0.0));
+    var acc = vec3<f32>(0.0);
+    var dacc = vec3<f32>(0.0);
     let n_psi = params.n_angle;
     let wpsi = 2.0 * PI / f32(n_psi);
     let a = s.a;
@@ -656,7 +668,7 @@ fn far_rule(d: DesignGpu, s: TractionState, rate: StateRate) -> TractionRate {
             let speed = sqrt(vx * vx + vy * vy);
             // (no `continue`: see the note on loops in shared/cavity.wgsl)
             if (speed > 0.0) {
-                let tg = shear_stress_rate(d, s.p0 * root, speed, s.film);
+                let tg = shear_tau(d, s.p0 * root, speed, s.film);
                 let tau = tg.x;
                 let f = wpsi * 0.5 * PI * node_radial_w(i) * um.y * r * root * tau / speed;
                 part += vec3<f32>(f * vx, f * vy, f * (x * vy - y * vx));
@@ -672,10 +684,10 @@ fn far_rule(d: DesignGpu, s: TractionState, rate: StateRate) -> TractionRate {
                 }
             }
         }
-        acc.t += part;
-        acc.dt += dpart;
+        acc += part;
+        dacc += dpart;
     }
-    return acc;
+    return TractionRate(acc, dacc);
 }
 
 // F_S, F_SS, M_S on the driven body (vec3(fx, fy, mz)).
