@@ -47,24 +47,41 @@ fn main() -> anyhow::Result<()> {
     };
     let guided = solver.solve(&designs, &jobs, &on(Search::Guided))?;
     let newton = solver.solve(&designs, &jobs, &on(Search::Newton))?;
-    let statuses = guided.iter().zip(&newton).filter(|(g, n)| g.status != n.status).count();
+    let statuses = guided
+        .iter()
+        .zip(&newton)
+        .filter(|(g, n)| g.status != n.status)
+        .count();
     let (mut d_eff, mut d_ratio, mut d_slip) = (0.0f64, 0.0f64, 0.0f64);
     let mut worst = 0;
+    let mut worst_ratio = 0;
     for (i, (g, nw)) in guided.iter().zip(&newton).enumerate() {
         if g.status == Status::Ok && nw.status == Status::Ok {
             if (g.efficiency - nw.efficiency).abs() > d_eff {
                 worst = i;
             }
             d_eff = d_eff.max((g.efficiency - nw.efficiency).abs());
+            if (g.ratio - nw.ratio).abs() / g.ratio.abs() > d_ratio {
+                worst_ratio = i;
+            }
             d_ratio = d_ratio.max((g.ratio - nw.ratio).abs() / g.ratio.abs());
-            d_slip = d_slip.max((g.slip_in - nw.slip_in).abs().max((g.slip_out - nw.slip_out).abs()));
+            d_slip = d_slip.max(
+                (g.slip_in - nw.slip_in)
+                    .abs()
+                    .max((g.slip_out - nw.slip_out).abs()),
+            );
         }
     }
     println!(
         "newton vs guided: {statuses} status differences; on both ok: worst |Δefficiency| {d_eff:.2e}, ratio rel {d_ratio:.2e}, |Δslip| {d_slip:.2e}"
     );
     if std::env::var("DUMP").is_ok() {
-        println!("worst efficiency at {worst}: {:?}\nguided {:#?}\nnewton {:#?}", jobs[worst], guided[worst], newton[worst]);
+        for (what, i) in [("efficiency", worst), ("ratio", worst_ratio)] {
+            println!(
+                "worst {what} at {i}: {:?}\nguided {:#?}\nnewton {:#?}",
+                jobs[i], guided[i], newton[i]
+            );
+        }
     }
     Ok(())
 }

@@ -399,8 +399,8 @@ fn guided_and_bracketed_searches_match_cpu() {
     let Some(ctx) = context("guided_and_bracketed_searches_match_cpu") else {
         return;
     };
-    // The kernel's two balance searches (gpu::GpuSearch), each against the CPU on the same
-    // search: the cold guided one (`Search::Guided`, the default) and the bracketed one
+    // Two of the kernel's balance searches (gpu::GpuSearch), each against the CPU on the same
+    // search: the cold guided one (`Search::Guided`) and the bracketed one
     // (`Search::Bracketed`, the search before issue 9), on the same points: both within the full solve's
     // tolerances, and the guided search with at most 0.8 of the bracketed one's traction
     // evaluations per solve (measured on tcvt validate's 10,000 points: 9.2 against 14.5).
@@ -408,7 +408,10 @@ fn guided_and_bracketed_searches_match_cpu() {
     // counts were equal.
     let solver = GpuSolver::new(ctx).expect("GPU solver");
     let (designs, jobs) = random_jobs(2_000, 2028);
-    let guided = SolverConfig::default();
+    let guided = SolverConfig {
+        search: Search::Guided,
+        ..Default::default()
+    };
     let bracketed = SolverConfig {
         search: Search::Bracketed,
         ..Default::default()
@@ -429,6 +432,53 @@ fn guided_and_bracketed_searches_match_cpu() {
     assert!(
         g <= 0.8 * b,
         "guided search: {g:.2} evaluations per solve, bracketed {b:.2} (want ≤ 0.8×)"
+    );
+}
+
+#[test]
+fn newton_search_matches_guided_in_fewer_evaluations() {
+    let Some(ctx) = context("newton_search_matches_guided_in_fewer_evaluations") else {
+        return;
+    };
+    // The kernel's Newton search (`GpuSearch::Newton`, the step pass with the traction's
+    // slip-derivative; what `Search::Newton`, the default, runs on the GPU) against its guided
+    // search on the same points: statuses equal, the outputs within the full solve's f32
+    // tolerances of the guided rows (conditioning judged on the CPU, as against the CPU), and
+    // fewer traction evaluations per ok solve (measured on these points: 8.05 against 10.54).
+    let newton = SolverConfig::default();
+    assert_eq!(
+        tcvt::gpu::GpuSearch::of(newton.search),
+        tcvt::gpu::GpuSearch::Newton
+    );
+    let guided = SolverConfig {
+        search: Search::Guided,
+        ..Default::default()
+    };
+    let solver = GpuSolver::new(ctx).expect("GPU solver");
+    let (designs, jobs) = random_jobs(2_000, 2029);
+    let g = solver.solve(&designs, &jobs, &guided).expect("GPU guided solve");
+    let n = solver.solve(&designs, &jobs, &newton).expect("GPU Newton solve");
+    let report = compare(&designs, &jobs, &g, &n, &newton, &Tolerances::default());
+    eprintln!("newton vs guided (GPU): {}", report.summary());
+    fail_with_worst_rows("newton_vs_guided", &report, &jobs, &g, &n);
+    assert_eq!(
+        report.status_agree,
+        report.points,
+        "status disagreements: {:?}",
+        &report.disagreements[..report.disagreements.len().min(10)]
+    );
+    let ok = |rows: &[tcvt::CavityResult]| -> Vec<tcvt::CavityResult> {
+        rows.iter().filter(|r| r.status == Status::Ok).copied().collect()
+    };
+    let (eg, en) = (
+        tcvt::batch::evaluations_per_solve(&ok(&g)),
+        tcvt::batch::evaluations_per_solve(&ok(&n)),
+    );
+    assert!(ok(&n).len() > jobs.len() / 2, "only {} points ok", ok(&n).len());
+    eprintln!("GPU evaluations per ok solve: newton {en:.2}, guided {eg:.2}");
+    assert!(
+        en <= 0.85 * eg,
+        "newton search: {en:.2} evaluations per ok solve, guided {eg:.2} (want ≤ 0.85×)"
     );
 }
 

@@ -303,6 +303,11 @@ const SEARCH_ROOT_BETWEEN: u32 = 5u;
 // Newton only: the root is Search::x, a model step from the evaluation just taken (its
 // predecessor is Search::prev), not evaluated (physics::cavity::Finish::Taylor).
 const SEARCH_ROOT_TAYLOR: u32 = 6u;
+// Newton only: the bracket (lo, hi) is narrower than xtol_rel·(1 + |x|); the root is the
+// secant root between its ends, not evaluated. At a steep balance with a small slip (slopes
+// of 1e4 of the load per unit slip) that width still leaves residuals of 1e-4 of the load
+// at either end; the CPU's f64 search never stops there.
+const SEARCH_ROOT_BRACKET: u32 = 7u;
 
 // Take the balance value f and its slope df at slip s; returns one of SEARCH_*.
 fn search_update(q: ptr<function, Search>, s: f32, f: f32, df: f32) -> u32 {
@@ -687,7 +692,7 @@ fn newton_update(q: ptr<function, Search>, x: f32, fx: f32, dx: f32) -> u32 {
         let l = min(a, b);
         let h = max(a, b);
         if (h - l <= params.xtol_rel * (1.0 + abs(x))) {
-            return SEARCH_ROOT;
+            return SEARCH_ROOT_BRACKET;
         }
         let w = h - l;
         if (w > 0.5 * (*q).widths.x) {
@@ -806,6 +811,9 @@ struct CavityState {
     // rate (the Newton search's Taylor finish steps from the last two).
     tr_last: vec3<f32>,
     dtr_last: vec3<f32>,
+    // The Newton search's traction at the ends of its bracket (Search::lo, Search::hi).
+    tr_lo: vec3<f32>,
+    tr_hi: vec3<f32>,
 }
 
 fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
@@ -883,7 +891,16 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>, s_eval: f32, ev_eva
     var s = s_eval;
     var ev = ev_eval;
     (*st).evals += 1u;
-    let code = search_update(&q, s, balance_of(ctx, which, ev.tr), balance_part(ctx, which, ev.dtr));
+    let f = balance_of(ctx, which, ev.tr);
+    let code = search_update(&q, s, f, balance_part(ctx, which, ev.dtr));
+    if (q.stage == STAGE_N) {
+        // The bracket's ends as guided_put sets them.
+        if (f < 0.0) {
+            (*st).tr_lo = ev.tr;
+        } else {
+            (*st).tr_hi = ev.tr;
+        }
+    }
     (*st).q = q;
     let tr_prev = (*st).tr_last;
     let dtr_prev = (*st).dtr_last;
@@ -913,6 +930,14 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>, s_eval: f32, ev_eva
             let tr = tr_prev + w * (ev.tr - tr_prev);
             ev.st = contact_state_at(d, ctx, which, s);
             ev.tr = tr;
+        }
+        if (code == SEARCH_ROOT_BRACKET) {
+            // The secant root between the bracket's ends, the traction interpolated linearly
+            // between theirs (as the guided search's secant finish).
+            let w = clamp(-q.f_lo / (q.f_hi - q.f_lo), 0.0, 1.0);
+            s = q.lo + w * (q.hi - q.lo);
+            ev.tr = (*st).tr_lo + w * ((*st).tr_hi - (*st).tr_lo);
+            ev.st = contact_state_at(d, ctx, which, s);
         }
         if (code == SEARCH_ROOT_TAYLOR) {
             // A model step from the last evaluation (b) past the one before it (a): the
