@@ -40,8 +40,8 @@ fn shear_stress(d: DesignGpu, p: f32, v: f32, h: f32) -> f32 {
 
 // (τ, g) with g = ∂τ/∂ln|V| = τ_L x e^(−x) (= −∂τ/∂ln H), x = η|V|/(τ_L H), from the same
 // expm1 as τ; 0 where τ is saturated (physics::lubricant::Rheology::shear_stress_rate).
-// shear_stress stays a function of its own: on lavapipe the integral built on this one ran
-// 1.6x slower even with g unused.
+// shear_stress stays a function of its own: on lavapipe the plain integral built on this
+// one ran 1.6x slower, even with g unused.
 fn shear_stress_rate(d: DesignGpu, p: f32, v: f32, h: f32) -> vec2<f32> {
     let tau_l = limiting_shear_stress(d, p);
     if (v <= 0.0 || tau_l <= 0.0) {
@@ -52,7 +52,7 @@ fn shear_stress_rate(d: DesignGpu, p: f32, v: f32, h: f32) -> vec2<f32> {
         return vec2<f32>(tau_l, 0.0);
     }
     let x = exp(ln_x);
-    let em = expm1_horner(-x);
+    let em = expm1_f32(-x);
     return vec2<f32>(-tau_l * em, tau_l * x * (1.0 + em));
 }
 

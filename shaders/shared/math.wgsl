@@ -1,24 +1,10 @@
 // Small f32 helpers with no f64 anywhere.
 
-// exp(y) − 1 without cancellation: Taylor series for |y| < 0.5 (truncation < 3e-10
-// relative), exp(y) − 1 beyond (|result| ≥ 0.39 there, so exp's rounding stays relative).
+// exp(y) − 1 without cancellation: Taylor series to y¹⁰/10! for |y| < 0.5 (truncation
+// < 3e-10 relative), in Horner form; exp(y) − 1 beyond (|result| ≥ 0.39 there, so exp's
+// rounding stays relative). Written as a loop over the terms it made the traction integral
+// 1.4x slower on lavapipe (its only transcendental-free hot spot; docs/gpu.md).
 fn expm1_f32(y: f32) -> f32 {
-    if (abs(y) < 0.5) {
-        var term = y;
-        var sum = y;
-        for (var n = 2.0; n <= 10.0; n += 1.0) {
-            term = term * y / n;
-            sum += term;
-        }
-        return sum;
-    }
-    return exp(y) - 1.0;
-}
-
-// expm1_f32 without a loop: the same Taylor terms (to y¹⁰/10!) in Horner form for
-// |y| < 0.5. The traction's rate takes it (shared/lubricant.wgsl, shear_stress_rate): with
-// the loop, the integral with the rate ran 1.6x slower than without on lavapipe.
-fn expm1_horner(y: f32) -> f32 {
     if (abs(y) < 0.5) {
         let t = 1.0 + y / 10.0;
         let t9 = 1.0 + y / 9.0 * t;
