@@ -1,4 +1,5 @@
-//! Criterion group for the GPU path: traction integrals and cavity solves on the adapter
+//! Criterion group for the GPU path: traction integrals and cavity solves (the default
+//! Newton search and the guided one) on the adapter
 //! `--backend gpu` takes (any adapter, lavapipe included), and cavity solves by batch size
 //! on both backends (the small-batch rule, `tcvt::batch::GPU_MIN_BATCH`; `tcvt info
 //! --crossover` measures the same without criterion). Without an adapter it prints a SKIPPED
@@ -10,7 +11,7 @@ use tcvt::design::Design;
 use tcvt::gpu::layout::{DesignGpu, TractionIn};
 use tcvt::gpu::{GpuContext, Kernel, KernelPipeline};
 use tcvt::physics::traction::Rule;
-use tcvt::physics::OperatingPoint;
+use tcvt::physics::{OperatingPoint, Search, SolverConfig};
 
 fn jobs(n: usize) -> Vec<Job> {
     (0..n)
@@ -76,6 +77,15 @@ fn gpu(c: &mut Criterion) {
     let designs = [design];
     g.throughput(Throughput::Elements(js.len() as u64));
     g.bench_function("cavity solves", |b| b.iter(|| solver.solve(&designs, &js)));
+    // The default (Newton, with the slip rate) against the derivative-free guided search.
+    let solver = solver.with_config(SolverConfig {
+        search: Search::Guided,
+        ..Default::default()
+    });
+    g.bench_function("cavity solves, guided search", |b| {
+        b.iter(|| solver.solve(&designs, &js))
+    });
+    let solver = solver.with_config(SolverConfig::default());
     g.finish();
 
     let mut g = c.benchmark_group(format!("crossover [{name}]"));

@@ -20,11 +20,11 @@ pub struct ValidateArgs {
     /// Print one JSON object (the full report) instead of the human summary.
     #[arg(long)]
     pub json: bool,
-    /// The balances' root search: `guided` (`Search::Guided`, the default, on both
-    /// backends), `bracketed` (`Search::Bracketed`, the search before issue 9, on both) or
-    /// `newton` (`Search::Newton`, the CPU's default, with the slip rate; the GPU has no
-    /// rate and runs guided).
-    #[arg(long, default_value = "guided", value_parser = ["guided", "bracketed", "newton"])]
+    /// The balances' root search, on both backends: `newton` (`Search::Newton`, the
+    /// default, with the slip rate; the GPU's runs on the full rule throughout, without the
+    /// CPU's coarse first phase), `guided` (`Search::Guided`, derivative-free) or
+    /// `bracketed` (`Search::Bracketed`, the search before issue 9).
+    #[arg(long, default_value = "newton", value_parser = ["guided", "bracketed", "newton"])]
     pub search: String,
 }
 
@@ -36,8 +36,8 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     let (designs, jobs) = random_jobs(args.points, args.seed);
     let search = match args.search.as_str() {
         "bracketed" => Search::Bracketed,
-        "newton" => Search::Newton,
-        _ => Search::Guided,
+        "guided" => Search::Guided,
+        _ => Search::Newton,
     };
     let cfg = SolverConfig {
         search,

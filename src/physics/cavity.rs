@@ -303,16 +303,16 @@ pub enum Search {
     /// Newton steps with the balances' slip-derivative, Eq. 17's integrand differentiated on
     /// the same nodes (`traction::traction_rate`), safeguarded by a bracket, from a guess (the
     /// caller's, or the built-in ones for a cold solve); see [`root_newton`]. The CPU's
-    /// default since issue 9's item 2. The GPU kernel has no derivative and runs
-    /// [`Search::Guided`] for it (`gpu::GpuSearch::of`).
+    /// default since issue 9's item 2; the GPU kernel's too since item 3
+    /// (`gpu::GpuSearch::Newton`, in f32 on the full rule: no coarse first phase).
     #[default]
     Newton,
     /// From a guess (the caller's, or the built-in ones for a cold solve), Newton start,
     /// secant extrapolation, then inverse quadratic interpolation safeguarded by a bracket.
     /// Cold solves took the bracketed path until the traction quadrature's weak band was
     /// closed (issue 9): inside it a balance wiggled at ~1e-3 of the capacity and had several
-    /// roots within that error, which another search path could pick. Derivative-free: the
-    /// search the GPU kernel mirrors.
+    /// roots within that error, which another search path could pick. Derivative-free;
+    /// the GPU kernel mirrors it too (`gpu::GpuSearch::Guided`).
     Guided,
     /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
     /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
