@@ -483,6 +483,44 @@ fn newton_search_matches_guided_in_fewer_evaluations() {
 }
 
 #[test]
+fn search_figures_time_each_search_on_its_own_rows() {
+    let Some(ctx) = context("search_figures_time_each_search_on_its_own_rows") else {
+        return;
+    };
+    // `batch::search_figures` (the GPU searches' figures for `tcvt bench`): one figure per
+    // search asked, in order, each one's evaluation counts those of a plain solve of the same
+    // batch on that search (the kernel is deterministic), a finite positive rate.
+    let solver = GpuSolver::new(ctx).expect("GPU solver");
+    let (designs, jobs) = random_jobs(256, 2030);
+    let cfg = SolverConfig::default();
+    let searches = [Search::Newton, Search::Guided];
+    let figs = tcvt::batch::search_figures(&solver, &designs, &jobs, &cfg, &searches, 1).expect("figures");
+    assert_eq!(figs.iter().map(|f| f.search).collect::<Vec<_>>(), searches);
+    for f in &figs {
+        let rows = solver
+            .solve(
+                &designs,
+                &jobs,
+                &SolverConfig {
+                    search: f.search,
+                    ..cfg.clone()
+                },
+            )
+            .expect("GPU solve");
+        assert_eq!(
+            f.evaluations_per_solve,
+            tcvt::batch::evaluations_per_solve(&rows),
+            "{f:?}"
+        );
+        assert!(f.solves_per_s.is_finite() && f.solves_per_s > 0.0, "{f:?}");
+    }
+    assert!(
+        figs[0].evaluations_per_ok_solve < figs[1].evaluations_per_ok_solve,
+        "{figs:?}"
+    );
+}
+
+#[test]
 fn reversed_solve_matches_cpu() {
     let Some(ctx) = context("reversed_solve_matches_cpu") else {
         return;
