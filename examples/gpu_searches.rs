@@ -3,7 +3,8 @@
 //! searches interleaved), traction evaluations per solve, and the largest deviation of the
 //! Newton search's outputs from the guided search's.
 //! `cargo run --release --example gpu_searches [-- POINTS [SEED [SEARCHES]]]` (default 2000
-//! points, seed 1, SEARCHES `bracketed,guided,newton`).
+//! points, seed 1, SEARCHES `bracketed,guided,newton`); `DUMP=1` also prints the jobs and
+//! both rows where Newton and guided differ most in efficiency and in ratio.
 
 use tcvt::batch::validate::random_jobs;
 use tcvt::batch::{search_figures, GpuSolver};
