@@ -27,11 +27,12 @@ use arrow::array::{
     ArrayBuilder, ArrayRef, BooleanBuilder, Float64Builder, Int64Builder, StringBuilder, UInt32Builder,
     UInt64Builder,
 };
-use arrow::datatypes::SchemaRef;
+use arrow::datatypes::{DataType, SchemaRef};
 use arrow::record_batch::RecordBatch;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::properties::WriterProperties;
+use parquet::schema::types::ColumnPath;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -181,13 +182,26 @@ impl<'t, T: Rows> TableWriter<'t, T> {
             path: tmp.clone(),
             source: e,
         })?;
-        let props = WriterProperties::builder()
+        // Dictionary encoding only where values repeat (strings, booleans: status,
+        // warnings, names): on the f64 columns it never pays, and each column's dictionary
+        // encoder reserves a hash table up front (15 MB over the 216 columns of
+        // designs.parquet, three quarters of the geometry study's heap peak).
+        let mut props = WriterProperties::builder()
             .set_compression(Compression::ZSTD(
                 ZstdLevel::try_new(3).expect("valid zstd level"),
             ))
             .set_key_value_metadata(Some(file_metadata(table, metadata)))
             .set_max_row_group_row_count(Some(MAX_ROW_GROUP_ROWS))
-            .build();
+            .set_dictionary_enabled(false);
+        for f in table.schema().fields() {
+            if matches!(
+                f.data_type(),
+                DataType::Utf8 | DataType::LargeUtf8 | DataType::Boolean
+            ) {
+                props = props.set_column_dictionary_enabled(ColumnPath::from(f.name().as_str()), true);
+            }
+        }
+        let props = props.build();
         let writer =
             ArrowWriter::try_new(file, table.schema(), Some(props)).map_err(|e| OutputError::Parquet {
                 path: tmp.clone(),
@@ -318,33 +332,67 @@ impl<T: Rows> Drop for TableWriter<'_, T> {
     }
 }
 
-/// Read a whole Parquet file back as record batches (one per row group, ≤ `batch_rows`
-/// rows each). Meant for one chunk file at a time: memory is the file's decoded size.
+/// Read a whole Parquet file back as record batches (one per row group, ≤ 65,536 rows
+/// each). Meant for one chunk file at a time: memory is the file's decoded size.
+///
+/// The columns are read in groups of [`READ_COLUMN_GROUP`] and the batches joined again: a
+/// reader keeps one zstd decompression context (~96 kB) per column it has open, so reading
+/// the 216 columns of a designs chunk at once held 20 MB of them (half of the 10,000-design
+/// geometry study's peak RSS, at the designs.parquet assembly).
 pub fn read_batches(path: &Path) -> Result<Vec<RecordBatch>, OutputError> {
-    let file = File::open(path).map_err(|e| OutputError::Io {
+    let parquet_err = |e| OutputError::Parquet {
         path: path.to_path_buf(),
         source: e,
-    })?;
-    let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| OutputError::Parquet {
-            path: path.to_path_buf(),
-            source: e,
-        })?
-        .with_batch_size(1 << 16)
-        .build()
-        .map_err(|e| OutputError::Parquet {
+    };
+    let arrow_err = |e| OutputError::Arrow {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    let open = || {
+        let file = File::open(path).map_err(|e| OutputError::Io {
             path: path.to_path_buf(),
             source: e,
         })?;
-    reader
-        .map(|b| {
-            b.map_err(|e| OutputError::Arrow {
-                path: path.to_path_buf(),
-                source: e,
-            })
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).map_err(parquet_err)
+    };
+    let builder = open()?;
+    let schema = builder.schema().clone();
+    let n_cols = schema.fields().len();
+    drop(builder);
+    // Each group's batches, in order; every group splits the rows alike (same row groups,
+    // same batch size).
+    let mut groups: Vec<Vec<RecordBatch>> = Vec::new();
+    for start in (0..n_cols.max(1)).step_by(READ_COLUMN_GROUP) {
+        let builder = open()?;
+        let cols = start..(start + READ_COLUMN_GROUP).min(n_cols);
+        let mask = parquet::arrow::ProjectionMask::roots(builder.parquet_schema(), cols);
+        let reader = builder
+            .with_projection(mask)
+            .with_batch_size(1 << 16)
+            .build()
+            .map_err(parquet_err)?;
+        groups.push(reader.collect::<Result<Vec<_>, _>>().map_err(arrow_err)?);
+    }
+    let n_batches = groups[0].len();
+    if groups.iter().any(|g| g.len() != n_batches) {
+        return Err(OutputError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other("column groups read back in different batch counts"),
+        });
+    }
+    (0..n_batches)
+        .map(|i| {
+            let columns: Vec<ArrayRef> = groups
+                .iter()
+                .flat_map(|g| g[i].columns().iter().cloned())
+                .collect();
+            RecordBatch::try_new(schema.clone(), columns).map_err(arrow_err)
         })
         .collect()
 }
+
+/// Columns [`read_batches`] opens at a time.
+pub const READ_COLUMN_GROUP: usize = 24;
 
 /// The file-level key-value metadata of a Parquet file.
 pub fn read_key_value_metadata(path: &Path) -> Result<Vec<(String, String)>, OutputError> {
