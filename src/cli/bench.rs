@@ -182,8 +182,8 @@ struct CpuFigures {
     /// Integrals/s with the slip rate (`traction_rate`, the Newton search's evaluation), one
     /// thread, on the same states.
     rate_integrals_1: f64,
-    /// Solves/s and evaluations per solve of the derivative-free guided search (the one
-    /// the GPU runs) on the same points, one thread, for the in-run ratio.
+    /// Solves/s and evaluations per solve of the derivative-free guided search on the same
+    /// points, one thread, for the in-run ratio.
     guided_solves_1: f64,
     guided_evaluations_per_solve: f64,
 }
@@ -289,12 +289,19 @@ struct GpuFigures {
     /// the same points (f32 tolerances are met sooner).
     evaluations_per_solve: Option<f64>,
     cpu_evaluations_same_points: Option<f64>,
+    /// The GPU's Newton search (the default) against its guided one, interleaved on the
+    /// same points (`batch::search_figures`): solves/s of each, evaluations per guided solve.
+    newton_solves: Option<f64>,
+    guided_solves: Option<f64>,
+    guided_evaluations_per_solve: Option<f64>,
     roofline_rate: Option<f64>,
     roofline_fraction: Option<f64>,
 }
 
 /// Cavity solves the GPU figure times (one batch).
 const GPU_SOLVE_POINTS: usize = 2048;
+/// Of those, the points of the interleaved Newton-against-guided figure.
+const GPU_SEARCH_POINTS: usize = 512;
 
 fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<GpuFigures> {
     let ctx = match GpuContext::new() {
@@ -342,6 +349,20 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
     g.solves = Some(rate(gjobs.len(), t.elapsed().as_secs_f64()));
     g.evaluations_per_solve = Some(tcvt::batch::evaluations_per_solve(&rows));
     g.cpu_evaluations_same_points = Some(tcvt::batch::mean_evaluations(designs, &gjobs, cfg));
+    if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
+        use tcvt::physics::Search;
+        let figs = tcvt::batch::search_figures(
+            gs,
+            designs,
+            &gjobs[..GPU_SEARCH_POINTS],
+            cfg,
+            &[Search::Newton, Search::Guided],
+            2,
+        )?;
+        g.newton_solves = Some(figs[0].solves_per_s);
+        g.guided_solves = Some(figs[1].solves_per_s);
+        g.guided_evaluations_per_solve = Some(figs[1].evaluations_per_solve);
+    }
 
     if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
         let (dev, q) = (&gs.ctx.device, &gs.ctx.queue);
@@ -410,6 +431,9 @@ impl Report {
             "cpu_all_solves_per_s": c.solves_all,
             "gpu_solves_per_s": g.solves,
             "gpu_evaluations_per_solve": g.evaluations_per_solve,
+            "gpu_guided_solves_per_s": g.guided_solves,
+            "gpu_guided_evaluations_per_solve": g.guided_evaluations_per_solve,
+            "gpu_newton_over_guided_solves": ratio(g.newton_solves, g.guided_solves),
             "cpu_evaluations_per_solve_on_gpu_points": g.cpu_evaluations_same_points,
             "evaluations_per_solve": c.evaluations_per_solve,
             "nodes_evaluated_per_integral": c.nodes_evaluated,
@@ -496,7 +520,7 @@ impl Report {
         row("cavity solves/s", fmt(cpu1_s), fmt(cpua_s), fmt(g.solves));
         println!(
             "newton search (the cpu default): {:.2} evaluations per solve and {:.2} on the coarse rule, integrals with the slip rate {} /s \
-             ({:.2}x plain); guided (derivative-free, the gpu's): {:.2} evaluations, {} solves/s; newton/guided solves {:.2}",
+             ({:.2}x plain); guided (derivative-free): {:.2} evaluations, {} solves/s; newton/guided solves {:.2}",
             c.evaluations_per_solve,
             c.coarse_evaluations_per_solve,
             fmt(Some(c.rate_integrals_1)),
@@ -511,6 +535,15 @@ impl Report {
             GPU_SOLVE_POINTS,
             fmt(g.evaluations_per_solve),
             fmt(g.cpu_evaluations_same_points)
+        );
+        println!(
+            "gpu searches on {} points, interleaved: newton (the default, full rule) {} solves/s, guided {} solves/s \
+             ({} evaluations per solve); newton/guided solves {}",
+            GPU_SEARCH_POINTS,
+            fmt(g.newton_solves),
+            fmt(g.guided_solves),
+            fmt(g.guided_evaluations_per_solve),
+            fmt(ratio(g.newton_solves, g.guided_solves))
         );
         println!(
             "ratios: gpu/cpu_all integrals {}  solves {};  cpu_all/cpu1 solves {}",
