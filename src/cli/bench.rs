@@ -300,8 +300,6 @@ struct GpuFigures {
 
 /// Cavity solves the GPU figure times (one batch).
 const GPU_SOLVE_POINTS: usize = 2048;
-/// Of those, the points of the interleaved Newton-against-guided figure.
-const GPU_SEARCH_POINTS: usize = 512;
 
 fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<GpuFigures> {
     let ctx = match GpuContext::new() {
@@ -351,14 +349,8 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
     g.cpu_evaluations_same_points = Some(tcvt::batch::mean_evaluations(designs, &gjobs, cfg));
     if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
         use tcvt::physics::Search;
-        let figs = tcvt::batch::search_figures(
-            gs,
-            designs,
-            &gjobs[..GPU_SEARCH_POINTS],
-            cfg,
-            &[Search::Newton, Search::Guided],
-            2,
-        )?;
+        let figs =
+            tcvt::batch::search_figures(gs, designs, &gjobs, cfg, &[Search::Newton, Search::Guided], 2)?;
         g.newton_solves = Some(figs[0].solves_per_s);
         g.guided_solves = Some(figs[1].solves_per_s);
         g.guided_evaluations_per_solve = Some(figs[1].evaluations_per_solve);
@@ -539,7 +531,7 @@ impl Report {
         println!(
             "gpu searches on {} points, interleaved: newton (the default, full rule) {} solves/s, guided {} solves/s \
              ({} evaluations per solve); newton/guided solves {}",
-            GPU_SEARCH_POINTS,
+            GPU_SOLVE_POINTS,
             fmt(g.newton_solves),
             fmt(g.guided_solves),
             fmt(g.guided_evaluations_per_solve),
