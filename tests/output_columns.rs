@@ -610,3 +610,40 @@ fn units_are_spelled_one_way() {
         }
     }
 }
+
+/// Dictionary encoding only on the columns whose values repeat (strings, booleans): a
+/// dictionary encoder reserves a hash table per column up front, which on the f64 columns
+/// never pays and held 15 MB of the geometry study's peak (README, "Peak memory").
+#[test]
+fn only_string_and_boolean_columns_are_dictionary_encoded() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let mut d = Distinct(0.0);
+    let g = design(&mut d);
+    let p = PointSpec {
+        theta: Some(d.next() / 2000.0),
+        ratio_target: d.next(),
+        input_torque: d.next(),
+        input_speed: d.next(),
+    };
+    let r = cavity(&mut d);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.parquet");
+    let mut w = TableWriter::create(&path, map_columns(), &[]).unwrap();
+    push_map_row(&mut w, &g, 17, &p, &r);
+    w.finish().unwrap();
+    let schema = read_batches(&path).unwrap()[0].schema();
+    let reader = SerializedFileReader::new(std::fs::File::open(&path).unwrap()).unwrap();
+    let rg = reader.metadata().row_group(0);
+    let mut kinds = (0, 0);
+    for (i, f) in schema.fields().iter().enumerate() {
+        let dict = rg.column(i).dictionary_page_offset().is_some();
+        let repeats = matches!(f.data_type(), DataType::Utf8 | DataType::Boolean);
+        assert_eq!(dict, repeats, "{}: {} dictionary", f.name(), f.data_type());
+        if repeats {
+            kinds.0 += 1
+        } else {
+            kinds.1 += 1
+        }
+    }
+    assert!(kinds.0 > 0 && kinds.1 > 0, "both kinds present: {kinds:?}");
+}
