@@ -401,8 +401,8 @@ fn vehicle_maps_columns_hold_their_line_and_node_field() {
     assert_row("vehicle_maps", &got, &want);
 }
 
-#[test]
-fn map_columns_hold_their_point_and_result_field() {
+/// A maps-table row with a distinct value in every field: design, point, result.
+fn map_row() -> (Generated, PointSpec, CavityResult) {
     let mut d = Distinct(0.0);
     let g = design(&mut d);
     let p = PointSpec {
@@ -412,6 +412,12 @@ fn map_columns_hold_their_point_and_result_field() {
         input_speed: d.next(),
     };
     let r = cavity(&mut d);
+    (g, p, r)
+}
+
+#[test]
+fn map_columns_hold_their_point_and_result_field() {
+    let (g, p, r) = map_row();
     let got = write_one(map_columns(), |w| push_map_row(w, &g, 17, &p, &r));
 
     let warnings = r.warnings;
@@ -617,15 +623,7 @@ fn units_are_spelled_one_way() {
 #[test]
 fn only_string_and_boolean_columns_are_dictionary_encoded() {
     use parquet::file::reader::{FileReader, SerializedFileReader};
-    let mut d = Distinct(0.0);
-    let g = design(&mut d);
-    let p = PointSpec {
-        theta: Some(d.next() / 2000.0),
-        ratio_target: d.next(),
-        input_torque: d.next(),
-        input_speed: d.next(),
-    };
-    let r = cavity(&mut d);
+    let (g, p, r) = map_row();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.parquet");
     let mut w = TableWriter::create(&path, map_columns(), &[]).unwrap();
