@@ -484,6 +484,35 @@ fn interpolate(q: Search) -> vec2<f32> {
 // One evaluation of the guided search (physics::cavity::root_from): the guess (STAGE_G0,
 // then the first, Newton step) or one pass of its loop (STAGE_G). Stops as the bracketed
 // search does in f32: |f| ≤ ftol, or a bracket narrower than xtol_rel·(1 + |x|).
+// Brent's safeguard (physics::cavity::safeguarded) on the bracket [a, b] (f of opposite
+// signs there): the candidate `c` where `usable`, else the secant between the ends; a
+// bisection where that leaves the bracket or does not shrink the step to under half the
+// one before last (`last_step`).
+fn safeguarded(c0: f32, usable: bool, a: f32, fa: f32, b: f32, fb: f32, x: f32, last_step: f32) -> f32 {
+    let l = min(a, b);
+    let h = max(a, b);
+    var c = c0;
+    if (!usable || !(c > l && c < h)) {
+        c = (a * fb - b * fa) / (fb - fa);
+    }
+    if (!(c > l && c < h) || abs(c - x) >= 0.5 * last_step) {
+        c = 0.5 * (l + h);
+    }
+    return c;
+}
+
+// Not bracketed yet, the search heading `up` (f < 0) from x: the end it reports at the
+// slip limits, SEARCH_GOING otherwise.
+fn unbracketed_end(up: bool, x: f32) -> u32 {
+    if (up && x >= S_MAX) {
+        return SEARCH_GROSS_SLIP;
+    }
+    if (!up && x <= S_MIN) {
+        return SEARCH_TOO_LOW;
+    }
+    return SEARCH_GOING;
+}
+
 fn guided_update(q: ptr<function, Search>, x: f32, fx: f32) -> u32 {
     guided_put(q, x, fx);
     guided_push(q, x, fx);
@@ -535,27 +564,14 @@ fn guided_update(q: ptr<function, Search>, x: f32, fx: f32) -> u32 {
         if (abs(b - a) <= params.xtol_rel * (1.0 + abs(x))) {
             return SEARCH_ROOT;
         }
-        let l = min(a, b);
-        let h = max(a, b);
         let ip = interpolate(*q);
-        var c = ip.x;
-        if (ip.y == 0.0 || !(c > l && c < h)) {
-            c = (a * fb - b * fa) / (fb - fa);
-        }
-        // Bisect when the interpolation leaves the bracket or does not shrink the step to
-        // under half the one before last.
-        if (!(c > l && c < h) || abs(c - x) >= 0.5 * (*q).steps.x) {
-            c = 0.5 * (l + h);
-        }
-        next = c;
+        next = safeguarded(ip.x, ip.y != 0.0, a, fa, b, fb, x, (*q).steps.x);
     } else {
         // Not bracketed: f has one sign at every point so far.
         let up = fx < 0.0;
-        if (up && x >= S_MAX) {
-            return SEARCH_GROSS_SLIP;
-        }
-        if (!up && x <= S_MIN) {
-            return SEARCH_TOO_LOW;
+        let end = unbracketed_end(up, x);
+        if (end != SEARCH_GOING) {
+            return end;
         }
         let xp = (*q).p1.x;
         let fp = (*q).p1.y;
@@ -699,24 +715,14 @@ fn newton_update(q: ptr<function, Search>, x: f32, fx: f32, dx: f32) -> u32 {
             // Two evaluations did not halve the bracket: bisect.
             next = 0.5 * (l + h);
         } else {
-            // Brent's safeguard (physics::cavity::safeguarded).
-            var c = newton;
-            if (!ok || !(c > l && c < h)) {
-                c = (a * fb - b * fa) / (fb - fa);
-            }
-            if (!(c > l && c < h) || abs(c - x) >= 0.5 * (*q).steps.x) {
-                c = 0.5 * (l + h);
-            }
-            next = c;
+            next = safeguarded(newton, ok, a, fa, b, fb, x, (*q).steps.x);
         }
         (*q).widths = vec2<f32>((*q).widths.y, w);
     } else {
         let up = fx < 0.0;
-        if (up && x >= S_MAX) {
-            return SEARCH_GROSS_SLIP;
-        }
-        if (!up && x <= S_MIN) {
-            return SEARCH_TOO_LOW;
+        let end = unbracketed_end(up, x);
+        if (end != SEARCH_GOING) {
+            return end;
         }
         let towards = ok && select((newton < x), (newton > x), up);
         var c = newton;
