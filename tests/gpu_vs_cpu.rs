@@ -444,7 +444,9 @@ fn newton_search_matches_guided_in_fewer_evaluations() {
     // slip-derivative; what `Search::Newton`, the default, runs on the GPU) against its guided
     // search on the same points: statuses equal, the outputs within the full solve's f32
     // tolerances of the guided rows (conditioning judged on the CPU, as against the CPU), and
-    // fewer traction evaluations per ok solve (measured on these points: 8.05 against 10.54).
+    // fewer traction evaluations per ok solve, node-weighted (measured on these points: 4.39
+    // full-rule ones and the coarse pass's, against 10.53; 8.05 on the full rule alone
+    // before the coarse pass).
     let newton = SolverConfig::default();
     assert_eq!(
         tcvt::gpu::GpuSearch::of(newton.search),
@@ -475,10 +477,29 @@ fn newton_search_matches_guided_in_fewer_evaluations() {
         tcvt::batch::evaluations_per_solve(&ok(&n)),
     );
     assert!(ok(&n).len() > jobs.len() / 2, "only {} points ok", ok(&n).len());
-    eprintln!("GPU evaluations per ok solve: newton {en:.2}, guided {eg:.2}");
+    // The coarse first phase ran (GpuSolver::solve's coarse pass; the guided search has none)
+    // and, counting a coarse integral by its nodes, the whole cost stays below guided's.
+    let coarse = tcvt::batch::coarse_evaluations_per_solve(&ok(&n));
+    assert_eq!(tcvt::batch::coarse_evaluations_per_solve(&ok(&g)), 0.0);
+    let quarter = newton
+        .coarse_rule
+        .as_ref()
+        .expect("the default has a coarse rule")
+        .nodes() as f64
+        / newton.rule.nodes() as f64;
+    eprintln!(
+        "GPU evaluations per ok solve: newton {en:.2} + {coarse:.2} on the coarse rule \
+         ({:.2} node-weighted), guided {eg:.2}",
+        en + quarter * coarse
+    );
     assert!(
-        en <= 0.85 * eg,
-        "newton search: {en:.2} evaluations per ok solve, guided {eg:.2} (want ≤ 0.85×)"
+        coarse > 1.0,
+        "the coarse pass did not run: {coarse:.2} per ok solve"
+    );
+    assert!(
+        en + quarter * coarse <= 0.85 * eg,
+        "newton search: {en:.2} + {coarse:.2} coarse evaluations per ok solve, guided {eg:.2} \
+         (want ≤ 0.85× node-weighted)"
     );
 }
 

@@ -820,6 +820,8 @@ struct CavityState {
     // The Newton search's traction at the ends of its bracket (Search::lo, Search::hi).
     tr_lo: vec3<f32>,
     tr_hi: vec3<f32>,
+    // The job's output-balance guess (JobGpu::guess_out; 0: none).
+    guess_out: f32,
 }
 
 fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
@@ -857,7 +859,14 @@ fn cavity_init(d: DesignGpu, job: JobGpu) -> CavityState {
     st.ctx.e = make_setup(q_e, geo.input, d.e_prime);
     st.ctx.s = make_setup(q_s, geo.output, d.e_prime);
     st.which = 0u;
-    st.q = balance_start(st.ctx, params.ftol_rel * abs(st.ctx.torque_target), flow_of(st.ctx) * SLIP_GUESS, 0.0, st.ctx.torque_target);
+    // A coarse pass's slips start the balances where the job carries them (forward flow).
+    var guess_in = flow_of(st.ctx) * SLIP_GUESS;
+    st.guess_out = 0.0;
+    if (job.guess_in != 0.0 && st.ctx.torque_target > 0.0) {
+        guess_in = job.guess_in;
+        st.guess_out = job.guess_out;
+    }
+    st.q = balance_start(st.ctx, params.ftol_rel * abs(st.ctx.torque_target), guess_in, 0.0, st.ctx.torque_target);
     st.converged = 1u;
     st.evals = 0u;
     st.running = 1u;
@@ -976,6 +985,9 @@ fn cavity_step(d: DesignGpu, st: ptr<function, CavityState>, s_eval: f32, ev_eva
             if (flow * s > 1e-4 && flow * s < 0.5) {
                 guess = s;
                 rel_slope = secant_slope(q) / ctx.torque_target;
+            }
+            if ((*st).guess_out != 0.0) {
+                guess = (*st).guess_out;
             }
             (*st).q = balance_start((*st).ctx, params.ftol_rel * scale, guess, rel_slope, drive);
         } else {

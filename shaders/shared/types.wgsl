@@ -57,8 +57,10 @@ struct JobGpu {
     beta: f32,
     input_speed: f32,
     input_torque: f32,
-    _pad0: u32,
-    _pad1: u32,
+    // The balances' starting slips (input, output contact) from a coarse pass, 0 for none
+    // (GpuSolver::solve's coarse first phase; the cavity kernel reads them).
+    guess_in: f32,
+    guess_out: f32,
 }
 
 // Per-dispatch parameters.

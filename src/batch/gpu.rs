@@ -4,7 +4,8 @@
 use super::Job;
 use crate::design::Design;
 use crate::gpu::layout::{widen_rows, DesignGpu, JobGpu};
-use crate::gpu::{cavity, GpuContext, GpuError, Kernel, KernelPipeline};
+use crate::gpu::{cavity, cavity_at, GpuContext, GpuError, Kernel, KernelPipeline};
+use crate::physics::cavity::COARSE_RTOL;
 use crate::physics::{CavityResult, Search, SolverConfig, Status};
 
 /// A device plus the compiled cavity kernel.
@@ -30,17 +31,55 @@ impl GpuSolver {
         cfg: &SolverConfig,
     ) -> Result<Vec<CavityResult>, GpuError> {
         let table: Vec<DesignGpu> = designs.iter().map(DesignGpu::from_design).collect();
-        let gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
-        let raw = cavity(
-            &self.ctx.device,
-            &self.ctx.queue,
-            &self.cavity,
-            &table,
-            &gjobs,
-            cfg,
-        )?;
-        widen_rows(&raw)
+        let mut gjobs: Vec<JobGpu> = jobs.iter().map(|j| JobGpu::new(j.design, &j.point)).collect();
+        let (dev, q) = (&self.ctx.device, &self.ctx.queue);
+        // The CPU's coarse first phase (physics::cavity, SolverConfig::coarse_rule) as a pass
+        // of its own: every job solved on the coarse rule to COARSE_RTOL of its load, its
+        // slips then the balances' starting points on the solver's rule. A job the coarse
+        // pass finds no root for starts cold, as without it.
+        let coarse = match (cfg.search, &cfg.coarse_rule) {
+            (Search::Newton, Some(rule)) => {
+                let ccfg = SolverConfig {
+                    rule: rule.clone(),
+                    ..cfg.clone()
+                };
+                let rows = widen_rows(&cavity_at(
+                    dev,
+                    q,
+                    &self.cavity,
+                    &table,
+                    &gjobs,
+                    &ccfg,
+                    COARSE_RTOL as f32,
+                )?)?;
+                for (j, r) in gjobs.iter_mut().zip(&rows) {
+                    if has_root(r) {
+                        (j.guess_in, j.guess_out) = (r.slip_in as f32, r.slip_out as f32);
+                    }
+                }
+                Some(rows)
+            }
+            _ => None,
+        };
+        let mut rows = widen_rows(&cavity(dev, q, &self.cavity, &table, &gjobs, cfg)?)?;
+        if let Some(c) = coarse {
+            for (r, c) in rows.iter_mut().zip(c) {
+                r.coarse_evaluations = c.evaluations;
+            }
+        }
+        Ok(rows)
     }
+}
+
+/// A coarse-pass row whose slips are a root of both balances: forward flow, solved (a
+/// validity status still has its root), slips finite, nonzero and inside (0, 1).
+fn has_root(r: &CavityResult) -> bool {
+    let solved = !matches!(
+        r.status,
+        Status::InfeasibleGeometry | Status::GrossSlip | Status::NoLoad | Status::NotConverged
+    );
+    let inside = |s: f64| s.is_finite() && s > 0.0 && s < 1.0;
+    solved && inside(r.slip_in) && inside(r.slip_out)
 }
 
 /// One GPU root search timed on a batch ([`search_figures`]).

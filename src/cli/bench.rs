@@ -288,6 +288,7 @@ struct GpuFigures {
     /// Mean traction evaluations per solve over the GPU's timed points, and the CPU's over
     /// the same points (f32 tolerances are met sooner).
     evaluations_per_solve: Option<f64>,
+    coarse_evaluations_per_solve: Option<f64>,
     cpu_evaluations_same_points: Option<f64>,
     /// The GPU's Newton search (the default) against its guided one, interleaved on the
     /// same points (`batch::search_figures`): solves/s of each, evaluations per guided solve.
@@ -346,6 +347,7 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
     let rows = std::hint::black_box(solver.solve(designs, &gjobs)?);
     g.solves = Some(rate(gjobs.len(), t.elapsed().as_secs_f64()));
     g.evaluations_per_solve = Some(tcvt::batch::evaluations_per_solve(&rows));
+    g.coarse_evaluations_per_solve = Some(tcvt::batch::coarse_evaluations_per_solve(&rows));
     g.cpu_evaluations_same_points = Some(tcvt::batch::mean_evaluations(designs, &gjobs, cfg));
     if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
         use tcvt::physics::Search;
@@ -423,6 +425,7 @@ impl Report {
             "cpu_all_solves_per_s": c.solves_all,
             "gpu_solves_per_s": g.solves,
             "gpu_evaluations_per_solve": g.evaluations_per_solve,
+            "gpu_coarse_evaluations_per_solve": g.coarse_evaluations_per_solve,
             "gpu_guided_solves_per_s": g.guided_solves,
             "gpu_guided_evaluations_per_solve": g.guided_evaluations_per_solve,
             "gpu_newton_over_guided_solves": ratio(g.newton_solves, g.guided_solves),
@@ -529,7 +532,7 @@ impl Report {
             fmt(g.cpu_evaluations_same_points)
         );
         println!(
-            "gpu searches on {} points, interleaved: newton (the default, full rule) {} solves/s, guided {} solves/s \
+            "gpu searches on {} points, interleaved: newton (the default, with its coarse pass) {} solves/s, guided {} solves/s \
              ({} evaluations per solve); newton/guided solves {}",
             GPU_SOLVE_POINTS,
             fmt(g.newton_solves),

@@ -122,8 +122,10 @@ gpu_struct!(
         beta: f32,
         input_speed: f32,
         input_torque: f32,
-        _pad0: u32,
-        _pad1: u32,
+        /// The balances' starting slips from a coarse pass (input, output contact); 0 for
+        /// none.
+        guess_in: f32,
+        guess_out: f32,
     }
 );
 
@@ -344,8 +346,8 @@ impl JobGpu {
             beta: op.beta as f32,
             input_speed: op.input_speed as f32,
             input_torque: op.input_torque as f32,
-            _pad0: 0,
-            _pad1: 0,
+            guess_in: 0.0,
+            guess_out: 0.0,
         }
     }
 }

@@ -701,16 +701,26 @@ pub fn cavity(
     jobs: &[JobGpu],
     cfg: &SolverConfig,
 ) -> Result<Vec<CavityOut>, GpuError> {
+    cavity_at(device, queue, kp, designs, jobs, cfg, FTOL_REL)
+}
+
+/// [`cavity`] to a balance residual of `ftol_rel` of its scale instead of [`FTOL_REL`] (the
+/// coarse first phase's [`crate::physics::cavity::COARSE_RTOL`]).
+pub fn cavity_at(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    kp: &KernelPipeline,
+    designs: &[DesignGpu],
+    jobs: &[JobGpu],
+    cfg: &SolverConfig,
+    ftol_rel: f32,
+) -> Result<Vec<CavityOut>, GpuError> {
     let nodes = rule_nodes(&cfg.rule);
-    dispatch(
-        device,
-        queue,
-        kp,
-        params(cfg),
-        &nodes,
-        Table::PerChunk(designs),
-        jobs,
-    )
+    let p = Params {
+        ftol_rel,
+        ..params(cfg)
+    };
+    dispatch(device, queue, kp, p, &nodes, Table::PerChunk(designs), jobs)
 }
 
 /// Transcendentals per invocation of the roofline kernel (256 iterations × 4 lanes × 2).
