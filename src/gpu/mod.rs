@@ -58,8 +58,9 @@ pub enum GpuSearch {
     Guided = 1,
     /// The cold safeguarded Newton search of `physics::cavity::root_newton` on the traction's
     /// slip-derivative (`physics::traction::traction_rate` in WGSL, the step pipeline compiled
-    /// with `WITH_RATE`), in forward flow; on the full rule throughout (the CPU's coarse
-    /// first phase, `SolverConfig::coarse_rule`, is not ported); reverse flow stays
+    /// with `WITH_RATE`), in forward flow, from the slips a job carries
+    /// (`JobGpu::guess_in`/`guess_out`: `batch::GpuSolver::solve` runs the CPU's coarse first
+    /// phase as a pass of its own) or else the built-in guesses; reverse flow stays
     /// bracketed, as on the CPU.
     Newton = 2,
 }

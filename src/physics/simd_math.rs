@@ -440,20 +440,13 @@ mod x86 {
                     _mm512_set1_pd(16.0),
                     _mm512_set1_pd(MAGIC - 12.0),
                 ));
-                let t = |tab: &[f64; 16]| {
-                    _mm512_permutex2var_pd(
-                        _mm512_loadu_pd(tab.as_ptr()),
-                        j,
-                        _mm512_loadu_pd(tab.as_ptr().add(8)),
-                    )
-                };
-                let r = _mm512_fmsub_pd(m, t(&LN_INV_C), one);
+                let r = _mm512_fmsub_pd(m, lookup16(&LN_INV_C, j), one);
                 let mut g = _mm512_set1_pd(LN_G[8]);
                 for k in (0..8).rev() {
                     g = _mm512_fmadd_pd(g, r, _mm512_set1_pd(LN_G[k]));
                 }
                 let p = _mm512_fmadd_pd(_mm512_mul_pd(r, r), g, r);
-                let hi = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_HI), t(&LN_C));
+                let hi = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_HI), lookup16(&LN_C, j));
                 let lo = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_LO), p);
                 V8(_mm512_add_pd(hi, lo))
             }
@@ -479,18 +472,8 @@ mod x86 {
         #[inline(always)]
         fn exp2_pair_kernel(a: V8) -> (V8, V8) {
             unsafe {
-                let t = _mm512_fmadd_pd(a.0, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
-                let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
-                let r = _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a.0);
-                let bits = _mm512_castpd_si512(t);
-                let look = |tab: &[f64; 16]| {
-                    _mm512_permutex2var_pd(
-                        _mm512_loadu_pd(tab.as_ptr()),
-                        bits,
-                        _mm512_loadu_pd(tab.as_ptr().add(8)),
-                    )
-                };
-                let (up, down) = (look(&EXP2_T), look(&EXP2_T_NEG));
+                let (bits, r) = reduce16(a.0);
+                let (up, down) = (lookup16(&EXP2_T, bits), lookup16(&EXP2_T_NEG, bits));
                 let z = _mm512_mul_pd(r, r);
                 let k = |i: usize| _mm512_set1_pd(EXP2_K[i]);
                 // q(r) = r (k0 + k2 z + k4 z²) + z (k1 + k3 z + k5 z²).
@@ -518,11 +501,7 @@ mod x86 {
         fn exp2m1_kernel(a: V8) -> V8 {
             unsafe {
                 let (bits, tab, q) = exp2_reduce(a.0, &EXP2_T, &EXP2M1_K);
-                let lo = _mm512_permutex2var_pd(
-                    _mm512_loadu_pd(EXP2_T_LO.as_ptr()),
-                    bits,
-                    _mm512_loadu_pd(EXP2_T_LO.as_ptr().add(8)),
-                );
+                let lo = lookup16(&EXP2_T_LO, bits);
                 // 2^⌊n/16⌋ as a double (⌊n/16⌋ + 1023 in the exponent field).
                 let k = _mm512_srai_epi64::<4>(bits);
                 let s = _mm512_castsi512_pd(_mm512_slli_epi64::<52>(_mm512_add_epi64(
@@ -557,6 +536,28 @@ mod x86 {
         }
     }
 
+    /// a = n/16 + r with n = round(16a) and r exact (|r| ≤ 1/32): (the bits of 16a + MAGIC,
+    /// whose low four are n mod 16 and whose rest shifted down by four is ⌊n/16⌋, r).
+    #[inline(always)]
+    unsafe fn reduce16(a: __m512d) -> (__m512i, __m512d) {
+        let t = _mm512_fmadd_pd(a, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
+        let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
+        (
+            _mm512_castpd_si512(t),
+            _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a),
+        )
+    }
+
+    /// `tab[idx mod 16]` per lane: the table held in two registers, one `vpermt2pd`.
+    #[inline(always)]
+    unsafe fn lookup16(tab: &[f64; 16], idx: __m512i) -> __m512d {
+        _mm512_permutex2var_pd(
+            _mm512_loadu_pd(tab.as_ptr()),
+            idx,
+            _mm512_loadu_pd(tab.as_ptr().add(8)),
+        )
+    }
+
     /// 2ᵃ's reduction: (the bits of 16a + MAGIC, 2^(n mod 16 / 16) from `tab`, 2ʳ − 1).
     #[inline(always)]
     unsafe fn exp2_reduce<const K: usize>(
@@ -564,15 +565,8 @@ mod x86 {
         tab: &[f64; 16],
         poly: &[f64; K],
     ) -> (__m512i, __m512d, __m512d) {
-        let t = _mm512_fmadd_pd(a, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
-        let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
-        let r = _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a);
-        let bits = _mm512_castpd_si512(t);
-        let tab = _mm512_permutex2var_pd(
-            _mm512_loadu_pd(tab.as_ptr()),
-            bits,
-            _mm512_loadu_pd(tab.as_ptr().add(8)),
-        );
+        let (bits, r) = reduce16(a);
+        let tab = lookup16(tab, bits);
         let mut k = _mm512_set1_pd(poly[K - 1]);
         for c in (0..K - 1).rev() {
             k = _mm512_fmadd_pd(k, r, _mm512_set1_pd(poly[c]));
@@ -871,9 +865,7 @@ pub fn exp2m1<S: Lanes>(a: S::V) -> S::V {
 /// The portable 2ᵃ − 1: [`exp2_series`]'s reduction, 2ⁿ·expm1(r) + (2ⁿ − 1) by one fma.
 #[inline(always)]
 fn exp2m1_series<S: Lanes>(a: S::V) -> S::V {
-    let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
-    let f = a - n;
-    let r = S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO));
+    let (n, r) = reduce2::<S>(a);
     let t = S::pow2i(n);
     S::fma(t, expm1_series::<S>(r), t - S::splat(1.0))
 }
@@ -881,10 +873,17 @@ fn exp2m1_series<S: Lanes>(a: S::V) -> S::V {
 /// The portable 2ᵃ: n = round(a), f = a − n exact, eᶠˡⁿ² by [`expm1_series`].
 #[inline(always)]
 fn exp2_series<S: Lanes>(a: S::V) -> S::V {
+    let (n, r) = reduce2::<S>(a);
+    (S::splat(1.0) + expm1_series::<S>(r)) * S::pow2i(n)
+}
+
+/// The portable base-2 reduction: 2ᵃ = 2ⁿ eʳ with n = round(a), f = a − n exact and
+/// r = f ln2 (ln2 split hi/lo, |r| ≤ ln2/2): (n, r).
+#[inline(always)]
+fn reduce2<S: Lanes>(a: S::V) -> (S::V, S::V) {
     let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
     let f = a - n;
-    let r = S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO));
-    (S::splat(1.0) + expm1_series::<S>(r)) * S::pow2i(n)
+    (n, S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO)))
 }
 
 /// eˣ for x ∈ [−708, 709] (clamped outside), ≈ 1 ulp.
@@ -939,9 +938,8 @@ fn exp_pair_series<S: Lanes>(n: S::V, r: S::V) -> (S::V, S::V) {
 /// The portable (2ᵃ, 2⁻ᵃ): n = round(a), f = a − n exact, r = f ln2, [`exp_pair_series`].
 #[inline(always)]
 fn exp2_pair_series<S: Lanes>(a: S::V) -> (S::V, S::V) {
-    let n = (a + S::splat(MAGIC)) - S::splat(MAGIC);
-    let f = a - n;
-    exp_pair_series::<S>(n, S::fma(f, S::splat(LN2_HI), f * S::splat(LN2_LO)))
+    let (n, r) = reduce2::<S>(a);
+    exp_pair_series::<S>(n, r)
 }
 
 /// (2ᵃ, 2⁻ᵃ) for a ∈ [−1020, 1020] (the edge map's sinh and cosh, with log₂e folded into

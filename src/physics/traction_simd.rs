@@ -388,13 +388,13 @@ fn integrand_lanes<S: Lanes>(c: &Consts, p: &[f64], v: &[f64], w: &[f64]) -> f64
         let (tau, _) = shear::<S, false>(c, S::load(&p[i..]), S::load(&v[i..]));
         acc = S::fma(S::load(&w[i..]), tau, acc);
     }
-    let tail: S::V = S::splat(0.0);
+    // The tail in one more vector, its unused lanes weighted 0.
     let mut rest = ([0.0; 8], [1.0; 8], [0.0; 8]);
     for (k, i) in (whole..p.len()).enumerate() {
         (rest.0[k], rest.1[k], rest.2[k]) = (p[i], v[i], w[i]);
     }
     let (tau, _) = shear::<S, false>(c, S::load(&rest.0), S::load(&rest.1));
-    S::sum(acc) + S::sum(S::fma(S::load(&rest.2), tau, tail))
+    S::sum(acc) + S::sum(S::load(&rest.2) * tau)
 }
 
 // ---------------------------------------------------------------------------------------
