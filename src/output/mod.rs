@@ -348,22 +348,24 @@ pub fn read_batches(path: &Path) -> Result<Vec<RecordBatch>, OutputError> {
         path: path.to_path_buf(),
         source: e,
     };
-    let open = || {
-        let file = File::open(path).map_err(|e| OutputError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
-        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(file).map_err(parquet_err)
+    use parquet::arrow::arrow_reader::{ArrowReaderMetadata, ParquetRecordBatchReaderBuilder};
+    let io_err = |e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e,
     };
-    let builder = open()?;
-    let schema = builder.schema().clone();
+    let file = File::open(path).map_err(io_err)?;
+    // The footer is parsed once; each column group's reader shares it.
+    let meta = ArrowReaderMetadata::load(&file, Default::default()).map_err(parquet_err)?;
+    let schema = meta.schema().clone();
     let n_cols = schema.fields().len();
-    drop(builder);
     // Each group's batches, in order; every group splits the rows alike (same row groups,
     // same batch size).
     let mut groups: Vec<Vec<RecordBatch>> = Vec::new();
     for start in (0..n_cols.max(1)).step_by(READ_COLUMN_GROUP) {
-        let builder = open()?;
+        let builder = ParquetRecordBatchReaderBuilder::new_with_metadata(
+            file.try_clone().map_err(io_err)?,
+            meta.clone(),
+        );
         let cols = start..(start + READ_COLUMN_GROUP).min(n_cols);
         let mask = parquet::arrow::ProjectionMask::roots(builder.parquet_schema(), cols);
         let reader = builder
