@@ -7,7 +7,7 @@ exp2_pair, ln), regenerated and checked in high precision:
 Each polynomial is the Chebyshev interpolant (degree d, d + 1 Chebyshev nodes) of the smooth
 remainder, rounded to doubles; the script prints the coefficients and the worst error of the
 rounded polynomial itself (exact arithmetic), on a dense grid of its interval. The kernels'
-end-to-end errors (ulps against libm) are measured by tests/traction_simd.rs.
+end-to-end errors (ulps against libm) are measured by tests/suite/traction_simd.rs.
 """
 
 import mpmath as mp

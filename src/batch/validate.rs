@@ -1,6 +1,6 @@
 //! GPU-vs-CPU agreement: random points across the design space and operating range, and
 //! a comparison of the two backends' rows with the GPU path's tolerances. Used by
-//! `tcvt validate` and `tests/gpu_vs_cpu.rs`.
+//! `tcvt validate` and `tests/suite/gpu_vs_cpu.rs`.
 //!
 //! The comparison runs in phases: statuses (agreement, and whether a disagreement sits at a
 //! status boundary), then for each point both backends solve `ok` the outputs that are

@@ -1,6 +1,6 @@
 //! The one bind-group layout of every kernel, as a table: the host builds its
 //! `wgpu::BindGroupLayout` and each chunk's bind group from [`BINDINGS`], and
-//! `tests/shaders_naga.rs` checks every kernel's WGSL declarations (group, binding, address
+//! `tests/suite/shaders_naga.rs` checks every kernel's WGSL declarations (group, binding, address
 //! space and access, element type) against the same table and the layout entries it makes.
 //!
 //! shaders/shared/bindings.wgsl declares bindings 0, 1 and 3 for every kernel; each kernel's

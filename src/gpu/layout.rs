@@ -1,5 +1,5 @@
 //! `#[repr(C)]` bytemuck mirrors of the WGSL structs. Only 4-byte scalars, with explicit
-//! padding to a multiple of 16 bytes; `tests/shaders_naga.rs` checks every size and field
+//! padding to a multiple of 16 bytes; `tests/suite/shaders_naga.rs` checks every size and field
 //! offset against naga's layout of the WGSL struct of the same name.
 
 use super::GpuError;

@@ -4,7 +4,7 @@
 //!
 //! Adding a kernel is one line in [`kernels!`] below (name, file, entry points, passes, the
 //! WGSL element types of its inputs and outputs) plus its WGSL file; the host's pipelines,
-//! labels, bind group and `tests/shaders_naga.rs` all read this one table.
+//! labels, bind group and `tests/suite/shaders_naga.rs` all read this one table.
 
 /// Shared files, in the order they are concatenated.
 pub const SHARED: &[(&str, &str)] = &[

@@ -273,7 +273,7 @@ pub struct SolverConfig {
     /// [`COARSE_RTOL`] of its load), so that the search on `rule` starts close to it: the
     /// default [`COARSE_RULE`] costs a quarter of an integral on the default rule. None: the
     /// search starts on `rule` from the built-in guesses. It moves only the start: the root is
-    /// `rule`'s to `rtol` (tests/solver_equivalence.rs).
+    /// `rule`'s to `rtol` (tests/suite/solver_equivalence.rs).
     pub coarse_rule: Option<Rule>,
 }
 
@@ -316,7 +316,7 @@ pub enum Search {
     Guided,
     /// The search before issue 9: a bracket grown by doubling from fixed guesses, then
     /// Anderson-Björck; guesses are ignored. The reference the guided search is held to
-    /// (tests/solver_equivalence.rs) and the "before" of its evaluation counts.
+    /// (tests/suite/solver_equivalence.rs) and the "before" of its evaluation counts.
     Bracketed,
 }
 
@@ -494,7 +494,7 @@ pub struct SlipGuess {
     /// line's next torque node, any other neighbour) it first locates the root on the coarse
     /// rule from the guess, as a cold solve does: from a neighbour 1.25× the torque away that
     /// took 5.9 evaluations per solve against 3.7 and 5.8 coarse ones cold
-    /// (tests/solver_equivalence.rs).
+    /// (tests/suite/solver_equivalence.rs).
     pub near: bool,
 }
 
@@ -788,7 +788,7 @@ fn secant_slope(pts: &[(f64, f64); 3], lo: Option<(f64, f64)>, hi: Option<(f64, 
 ///
 /// The slope is Eq. 17's integrand differentiated on the quadrature's nodes, which misses
 /// the nodes' own motion with the slip: it is off by a smooth relative bias, measured up to
-/// 1e-2 on some components (tests/traction.rs). So only the first step is a plain Newton step;
+/// 1e-2 on some components (tests/suite/traction.rs). So only the first step is a plain Newton step;
 /// from the second on, the step solves the quadratic model f + mδ + ½cδ² = 0 through the last
 /// two points, with the curvature c from their two slopes and the slope m = S + ½c·Δ from the
 /// secant S through them (Δ the distance between them): both cancel a bias that the two
@@ -995,7 +995,7 @@ pub fn solve(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> Cavity
 /// balances' relative slopes), None unless it converged.
 ///
 /// The guess only moves where the root search starts: the answer is the same root to the
-/// solver's tolerance (tests/solver_equivalence.rs).
+/// solver's tolerance (tests/suite/solver_equivalence.rs).
 pub fn solve_from(
     design: &Design,
     op: &OperatingPoint,
@@ -1014,7 +1014,7 @@ pub fn solve_from(
 }
 
 /// [`solve`] with [`Search::Bracketed`] whatever `cfg.search` says: the solver before the
-/// guided search (issue 9), kept as its reference (tests/solver_equivalence.rs).
+/// guided search (issue 9), kept as its reference (tests/suite/solver_equivalence.rs).
 pub fn solve_bracketed(design: &Design, op: &OperatingPoint, cfg: &SolverConfig) -> CavityResult {
     solve_method(design, op, cfg, Method::Bracketed).0
 }

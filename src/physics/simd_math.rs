@@ -46,7 +46,7 @@
 //!   edge map's stretch, where absolute error is what matters).
 //!
 //! The error bounds are measured against the platform libm (glibc: < 1 ulp) in
-//! `tests/traction_simd.rs` over dense samples of the argument ranges the integrand sees;
+//! `tests/suite/traction_simd.rs` over dense samples of the argument ranges the integrand sees;
 //! docs/model.md (traction section) states the figures.
 
 // The kernels' constants are fdlibm's published 20-digit decimals, kept verbatim (each

@@ -322,7 +322,7 @@ impl Axes {
 /// On since the traction quadrature's weak band was closed (issue 9): before, a balance
 /// there could have several roots within the quadrature's error and a chain landed on
 /// another one than the cold search (6 of 2,000 points, ratio up to 5.6e-5 off); now chained
-/// and cold solves agree to 1e-10 (tests/solver_equivalence.rs).
+/// and cold solves agree to 1e-10 (tests/suite/solver_equivalence.rs).
 const WARM_LINES: bool = true;
 
 /// Solve runs of `chain` jobs (one line each), chained when [`WARM_LINES`] is on.

@@ -404,7 +404,7 @@ enum Rerun {
 /// Whether each exact-model solve starts from the case's latest converged solution (the
 /// previous iteration of the step, or the previous step). On: the paper's three launches take
 /// 5.2 evaluations per solve instead of 15.7 (examples/evaluations.rs), with summaries within
-/// 1e-11 of the cold solves and the same statuses; tests/launch_paper.rs, launch_map.rs and
+/// 1e-11 of the cold solves and the same statuses; tests/suite/launch_paper.rs, launch_map.rs and
 /// validity.rs hold them as before. The map's lines are chained as well
 /// (`cavity_map::WARM_LINES`) since the traction quadrature's weak band was closed.
 const WARM_STARTS: bool = true;

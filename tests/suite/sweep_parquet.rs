@@ -1,7 +1,7 @@
 //! A sweep's Parquet output read back with the parquet crate: row counts, column types,
 //! units metadata, file metadata, zstd, and values equal to a direct `physics::solve`.
 
-mod common;
+use crate::common;
 
 use arrow::array::{AsArray, RecordBatch};
 use arrow::datatypes::{DataType, Float64Type, UInt32Type, UInt64Type};

@@ -1,7 +1,7 @@
 //! `--shard K/N`: shards 1/3, 2/3, 3/3 split the chunks disjointly, and together (plus the
 //! final unsharded `--resume` that assembles designs.parquet) equal the one-machine run.
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::collections::BTreeSet;

@@ -3,7 +3,7 @@
 //! `TCVT_PYTHON` names a Python with those three packages (.ci/run sets it up); without it
 //! the test says it skipped and passes.
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::path::Path;

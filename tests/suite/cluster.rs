@@ -4,7 +4,7 @@
 //! row; collect refuses a missing or foreign shard by name; a finished shard's rerun is a
 //! no-op. And progress on stderr: a bar on a terminal, lines in a log, nothing with --quiet.
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::path::{Path, PathBuf};

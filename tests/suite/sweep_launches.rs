@@ -2,7 +2,7 @@
 //! per-launch summary columns of `designs` (null where they do not apply), equality with a
 //! direct `run_launches` of the same case, and kill + `--resume` with launches on.
 
-mod common;
+use crate::common;
 
 use arrow::array::{Array, AsArray, RecordBatch};
 use arrow::datatypes::{Float64Type, UInt32Type};

@@ -1,7 +1,7 @@
 //! Memory is bounded by the chunk, not the sweep: the peak RSS of a sweep ten times larger
 //! stays within 1.5× of the smaller one's (max RSS of each child from wait4).
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::path::Path;

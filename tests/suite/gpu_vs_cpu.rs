@@ -1,10 +1,10 @@
 //! The f32 GPU path against the f64 CPU reference, kernel by kernel and for the full solve.
 //!
 //! Without an adapter these tests print a loud SKIPPED line and return, unless
-//! TCVT_REQUIRE_GPU=1 (CI, with lavapipe installed), where they fail (tests/common/gpu.rs).
+//! TCVT_REQUIRE_GPU=1 (CI, with lavapipe installed), where they fail (tests/suite/common/gpu.rs).
 //! On failure each test writes both backends' outputs to `test-output/` (git-ignored).
 
-mod common;
+use crate::common;
 
 use common::gpu::context_or_skip as context;
 use std::fmt::Debug;

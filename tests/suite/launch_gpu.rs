@@ -1,7 +1,7 @@
 //! A launch on the GPU backend gives the CPU's results within the GPU tolerances.
-//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1 (tests/common/gpu.rs).
+//! Without an adapter: SKIPPED loudly, or a failure when TCVT_REQUIRE_GPU=1 (tests/suite/common/gpu.rs).
 
-mod common;
+use crate::common;
 
 use common::gpu::context_or_skip as gpu_context;
 use common::paper_launches;

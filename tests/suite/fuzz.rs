@@ -10,7 +10,7 @@
 //! end-to-end cases scale with it). A failure prints the seed, the case and the generated
 //! file text. See docs/fuzz.md.
 
-mod common;
+use crate::common;
 
 use arrow::array::AsArray;
 use arrow::datatypes::{DataType, Float64Type};

@@ -75,7 +75,7 @@ fn reversed_power_balance_closes_and_every_slip_runs_backwards() {
 
 #[test]
 fn reversed_status_runs_from_ok_to_gross_slip_as_the_torque_grows() {
-    // The weak-cam, low-traction design of tests/cavity.rs: gross slip within the torque range.
+    // The weak-cam, low-traction design of tests/suite/cavity.rs: gross slip within the torque range.
     let mut d = Design::default();
     d.cam.lead = 0.5;
     d.lubricant.tau_l0 = 1e6;

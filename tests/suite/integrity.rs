@@ -1,7 +1,7 @@
 //! Sweeps that cannot lose or mix data, and output streams that end as other tools do:
 //! each test reproduces one defect of the hostile-user review (D1-D7) and checks the fix.
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::fs::File;

@@ -1,6 +1,6 @@
 //! Bad sweep files fail before any work, naming the file, line, field and allowed values.
 
-mod common;
+use crate::common;
 
 use common::*;
 use tcvt::design::Design;

@@ -6,7 +6,7 @@
 //! The GPU test prints a loud SKIPPED line without an adapter, and fails instead when
 //! TCVT_REQUIRE_GPU=1 (CI, with lavapipe).
 
-mod common;
+use crate::common;
 
 use common::gpu::context_or_skip as gpu_context;
 use common::{paper_launches, read, sweep_ok, tcvt, write_sweep};

@@ -2,7 +2,7 @@
 //! and then resumed gives the same tables as an uninterrupted run; SIGINT leaves only
 //! complete files behind.
 
-mod common;
+use crate::common;
 
 use common::*;
 use std::path::Path;

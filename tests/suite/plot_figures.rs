@@ -5,7 +5,7 @@
 //! (the launch figures' "0.0 1000.2000.0" speed axis), and a drive cycle's figures draw the
 //! trace, the phases, the cavity status and the engine's seconds.
 
-mod common;
+use crate::common;
 
 use arrow::array::{Array, AsArray};
 use arrow::datatypes::Float64Type;

@@ -8,7 +8,7 @@
 //! `TCVT_REQUIRE_BROWSER=1` (.ci/run installs Debian's `chromium`). `TCVT_CHROMIUM` names
 //! another binary.
 
-mod common;
+use crate::common;
 
 use common::{tcvt, write_sweep};
 use std::path::{Path, PathBuf};
