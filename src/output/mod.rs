@@ -120,9 +120,22 @@ impl Builder {
     }
 }
 
-/// Most rows in one row group (an in-progress row group is held encoded in memory: ~14 MB at
-/// 8,192 rows of a 216-column table).
+/// Most rows in one row group. The row group in progress is held in memory until it closes,
+/// as plain values (a page closes at 1 MB, which 8,192 f64s never reach): ~14 MB at 8,192
+/// rows of the 216-column designs table. See [`balanced_row_group_rows`].
 pub const MAX_ROW_GROUP_ROWS: usize = 8192;
+
+/// Row-group rows that keep a table of `total_rows` rows cheapest to write: the writer holds
+/// the row group in progress (8 B per f64 value) and every closed row group's metadata until
+/// the footer (~420 B per column chunk: ~90 kB per row group of the designs table). Per
+/// column that is 8 R + 420 N / R, least at R = √(52 N); rounded up to a multiple of 1,024 and
+/// held to [1,024, [`MAX_ROW_GROUP_ROWS`]]. For the 10,000-design geometry study that is
+/// 1,024 rows (2.6 MB of the two, against 15 MB at 8,192: its peak RSS fell from 24.4 to
+/// ~20 MB); from 1.3 M rows on, 8,192.
+pub fn balanced_row_group_rows(total_rows: u64) -> usize {
+    let r = ((52.0 * total_rows as f64).sqrt().ceil() as usize).min(MAX_ROW_GROUP_ROWS);
+    r.next_multiple_of(1024).max(1024)
+}
 
 /// A Parquet file being written: schema fixed by its [`Table`] at creation, zstd, one row
 /// group per flushed chunk, atomically renamed into place by [`TableWriter::finish`].
@@ -163,11 +176,22 @@ pub fn file_metadata<T: Rows>(
 
 impl<'t, T: Rows> TableWriter<'t, T> {
     /// Create `path` (written as `path.tmp` until [`finish`](Self::finish)). Parent folders
-    /// are created.
+    /// are created. Row groups hold at most [`MAX_ROW_GROUP_ROWS`] rows.
     pub fn create(
         path: &Path,
         table: &'t Table<T>,
         metadata: &[(String, String)],
+    ) -> Result<Self, OutputError> {
+        Self::create_with_row_groups(path, table, metadata, MAX_ROW_GROUP_ROWS)
+    }
+
+    /// [`create`](Self::create), with row groups of at most `row_group_rows` rows (for a
+    /// table concatenated from many batches, [`balanced_row_group_rows`] of its size).
+    pub fn create_with_row_groups(
+        path: &Path,
+        table: &'t Table<T>,
+        metadata: &[(String, String)],
+        row_group_rows: usize,
     ) -> Result<Self, OutputError> {
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent).map_err(|e| OutputError::Io {
@@ -191,7 +215,7 @@ impl<'t, T: Rows> TableWriter<'t, T> {
                 ZstdLevel::try_new(3).expect("valid zstd level"),
             ))
             .set_key_value_metadata(Some(file_metadata(table, metadata)))
-            .set_max_row_group_row_count(Some(MAX_ROW_GROUP_ROWS))
+            .set_max_row_group_row_count(Some(row_group_rows))
             .set_dictionary_enabled(false);
         for f in table.schema().fields() {
             if matches!(
@@ -238,6 +262,11 @@ impl<'t, T: Rows> TableWriter<'t, T> {
         self.table.schema()
     }
 
+    /// Bytes the row group in progress holds in memory (encoded pages and open page buffers).
+    pub fn in_progress_bytes(&self) -> usize {
+        self.writer.as_ref().map_or(0, ArrowWriter::in_progress_size)
+    }
+
     /// Write the buffered rows as one record batch / row group.
     pub fn flush(&mut self) -> Result<(), OutputError> {
         let n = self.pending();
@@ -260,7 +289,7 @@ impl<'t, T: Rows> TableWriter<'t, T> {
     }
 
     /// Append a record batch of this table's schema to the row group in progress (closed at
-    /// [`MAX_ROW_GROUP_ROWS`] rows or by [`TableWriter::finish`]), not as its own row group:
+    /// the writer's row-group rows or by [`TableWriter::finish`]), not as its own row group:
     /// for concatenating many small batches (the writer keeps every row group's metadata,
     /// ~90 kB for 216 columns, until the footer; one row group per 8-design chunk grew the
     /// peak RSS with the chunk count).
@@ -302,7 +331,7 @@ impl<'t, T: Rows> TableWriter<'t, T> {
 
     /// Flush, close, fsync and rename into place. Returns the rows written.
     ///
-    /// (Row groups hold at most [`MAX_ROW_GROUP_ROWS`] rows.)
+    /// (Row groups hold at most the writer's row-group rows.)
     pub fn finish(mut self) -> Result<u64, OutputError> {
         self.flush()?;
         let w = self.writer.take().expect("writer open until finish");
@@ -546,6 +575,57 @@ mod tests {
             Column::u32("n", "-", "count", |r: &(f64, &str, u32)| r.2),
             Column::f64("n", "-", "again", |r: &(f64, &str, u32)| r.0),
         ]);
+    }
+
+    #[test]
+    fn balanced_row_groups_follow_the_square_root_rule() {
+        assert_eq!(balanced_row_group_rows(0), 1024);
+        assert_eq!(balanced_row_group_rows(10_000), 1024);
+        // √(52 · 100,000) = 2,280 → 3,072.
+        assert_eq!(balanced_row_group_rows(100_000), 3072);
+        assert_eq!(balanced_row_group_rows(1_000_000), 8192);
+        assert_eq!(balanced_row_group_rows(u64::MAX / 64), MAX_ROW_GROUP_ROWS);
+    }
+
+    /// Concatenating many small batches (the designs.parquet assembly) holds at most one
+    /// row group of plain values in memory, closing row groups at the rows asked for.
+    #[test]
+    fn appended_batches_close_row_groups_at_the_rows_asked_for() {
+        struct Wide;
+        impl Rows for Wide {
+            type Row<'r> = f64;
+        }
+        const COLUMNS: usize = 64;
+        const ROWS: usize = 1024;
+        let t = Table::<Wide>::new(
+            (0..COLUMNS)
+                .map(|i| Column::f64(format!("c{i}"), "-", "test", move |r: &f64| r * i as f64))
+                .collect(),
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let src_path = dir.path().join("src.parquet");
+        let mut src = TableWriter::create(&src_path, &t, &[]).unwrap();
+        for i in 0..100 {
+            src.push(&(i as f64));
+        }
+        src.finish().unwrap();
+        let batch = read_batches(&src_path).unwrap().remove(0);
+        let path = dir.path().join("w.parquet");
+        let mut w = TableWriter::create_with_row_groups(&path, &t, &[], ROWS).unwrap();
+        let mut peak = 0;
+        for _ in 0..50 {
+            w.append_batch(&batch).unwrap();
+            peak = peak.max(w.in_progress_bytes());
+        }
+        assert_eq!(w.finish().unwrap(), 5000);
+        let one_group = COLUMNS * 8 * ROWS;
+        assert!(
+            peak <= one_group + one_group / 4,
+            "in-progress row group {peak} B, one {ROWS}-row group's plain values {one_group} B"
+        );
+        let r = SerializedFileReader::new(File::open(&path).unwrap()).unwrap();
+        let groups: Vec<i64> = r.metadata().row_groups().iter().map(|g| g.num_rows()).collect();
+        assert_eq!(groups, [1024, 1024, 1024, 1024, 904]);
     }
 
     #[test]

@@ -27,7 +27,7 @@ use super::tables::{
 };
 use crate::batch::{BackendKind, BatchError, Job, Solver};
 use crate::design::Design;
-use crate::output::{read_batches, OutputError, TableWriter};
+use crate::output::{balanced_row_group_rows, read_batches, OutputError, TableWriter};
 use crate::physics::{CavityResult, OperatingPoint, Status};
 use crate::vehicle::cavity_map::CavityMap;
 use crate::vehicle::launch::{run_launches, LaunchCase, LaunchOutcome};
@@ -786,7 +786,8 @@ pub(crate) fn assemble_designs(
 ) -> Result<u64, SweepError> {
     let path = out.join(DESIGNS_FILE);
     let cleanup = Cleanup(vec![path.clone()]);
-    let mut w = TableWriter::create(&path, design_columns(), meta)?;
+    let rows = balanced_row_group_rows(layout.designs);
+    let mut w = TableWriter::create_with_row_groups(&path, design_columns(), meta, rows)?;
     for c in 0..layout.chunks {
         for b in read_batches(&designs_chunk_path(out, c))? {
             w.append_batch(&b)?;
