@@ -242,29 +242,30 @@ fn search_start(ftol: f32, guess: f32) -> Search {
     return q;
 }
 
-// A guided search (physics::cavity::root_from) from a first guess, its first step Newton's
-// with the slope rel_slope·(f(guess) + offset) (rel_slope ≤ 0: unknown, then 1/guess).
-fn guided_start(ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
+// A model-step search (guided or Newton) from a first guess: the slip is evaluated at once,
+// no points yet; `offset` is the load minus the balance (the target).
+fn model_start(ftol: f32, guess: f32, offset: f32, stage: u32) -> Search {
     var q = search_start(ftol, guess);
-    q.stage = STAGE_G0;
+    q.stage = stage;
     q.x = q.guess;
     q.have = 0u;
     q.n_pts = 0u;
-    q.rel_slope = rel_slope;
     q.offset = offset;
-    q.iter = 0u;
     return q;
 }
 
-// A Newton search (physics::cavity::root_newton) from a first guess; `offset` is the load
-// minus the balance (the target), for the first step's tanh fit.
+// A guided search (physics::cavity::root_from) from a first guess, its first step Newton's
+// with the slope rel_slope·(f(guess) + offset) (rel_slope ≤ 0: unknown, then 1/guess).
+fn guided_start(ftol: f32, guess: f32, rel_slope: f32, offset: f32) -> Search {
+    var q = model_start(ftol, guess, offset, STAGE_G0);
+    q.rel_slope = rel_slope;
+    return q;
+}
+
+// A Newton search (physics::cavity::root_newton) from a first guess, the offset for the
+// first step's tanh fit.
 fn newton_start(ftol: f32, guess: f32, offset: f32) -> Search {
-    var q = search_start(ftol, guess);
-    q.stage = STAGE_N;
-    q.x = q.guess;
-    q.have = 0u;
-    q.n_pts = 0u;
-    q.offset = offset;
+    var q = model_start(ftol, guess, offset, STAGE_N);
     q.steps = vec2<f32>(UNKNOWN, UNKNOWN);
     q.widths = vec2<f32>(UNKNOWN, UNKNOWN);
     q.modelled = 0u;
