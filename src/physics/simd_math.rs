@@ -22,21 +22,22 @@
 //!   relative accuracy for tiny |x| (the Newtonian limit τ ≈ τ_L·x). Input clamped to
 //!   [−60, 709] (expm1(−60) = −1 to double precision).
 //! - `ln`: x = 2ᵏ m, m ∈ [√½, √2), fdlibm's `log` kernel (s = f/(2 + f), degree-14 odd
-//!   series). Positive normal inputs only. On AVX-512 a table-driven kernel replaces it
-//!   (below).
+//!   series). Positive normal inputs only. On AVX-512 and AVX2 a table-driven kernel
+//!   replaces it (below).
 //! - `exp2`, `exp2m1`, `exp2_pair` (2ᵃ, 2ᵃ − 1, (2ᵃ, 2⁻ᵃ) for |a| ≤ 1020, not clamped): the
 //!   integrand's exponentials in base 2, with log₂e folded into their constants so the
 //!   reduction a = n + f is exact. Portable: the series above on f ln2.
 //!
-//! **The AVX-512 kernels** (`Lanes::ln_kernel`, `exp2_kernel`, `exp2m1_kernel`,
-//! `exp2_pair_kernel`, overridden for [`Avx512`]): a 16-entry table held in two registers
-//! (`vpermt2pd`, one instruction per lookup) shrinks the reduced interval, so the
-//! polynomials are short. 2ᵃ: n = round(16a), r = a − n/16 exact (|r| ≤ 1/32), 2^(j/16)
-//! from the table, 2ʳ − 1 of degree 6, ⌊n/16⌋ added into the exponent field: 14
-//! instructions against 24. ln: `getmant`/`getexp` give m ∈ [0.75, 1.5) and the exponent,
-//! c = j/16 nearest m from the table (c = 1 exactly near m = 1, so ln keeps its relative
-//! accuracy at x → 1), r = m/c − 1 by one fma (|r| ≤ 1/24), ln(1 + r) of degree 10: 20
-//! instructions against 35. 2ᵃ − 1 adds the table's low part and a degree-7 fit with
+//! **The table kernels** (`Lanes::ln_kernel`, `exp2_kernel`, `exp2m1_kernel`,
+//! `exp2_pair_kernel`, overridden for [`Avx512`] and [`Avx2`], written once over
+//! [`TableLanes`]): a 16-entry table (on AVX-512 held in two registers, one `vpermt2pd` per
+//! lookup; on AVX2 one gather) shrinks the reduced interval, so the polynomials are short.
+//! 2ᵃ: n = round(16a), r = a − n/16 exact (|r| ≤ 1/32), 2^(j/16) from the table, 2ʳ − 1 of
+//! degree 6, ⌊n/16⌋ added into the exponent field: 14 instructions against 24. ln:
+//! m ∈ [0.75, 1.5) and the exponent (`getmant`/`getexp`; on AVX2 the exponent field and
+//! the mantissa, halved from 1.5 on), c = j/16 nearest m from the table (c = 1 exactly near
+//! m = 1, so ln keeps its relative accuracy at x → 1), r = m/c − 1 by one fma
+//! (|r| ≤ 1/24), ln(1 + r) of degree 10: 20 instructions against 35, and no division. 2ᵃ − 1 adds the table's low part and a degree-7 fit with
 //! k(0) = ln2 held, so it is relative-accurate near 0. The fits are Chebyshev interpolants
 //! rounded to doubles; `benches/fit_simd_kernels.py` (mpmath) regenerates them and prints
 //! each fit's own error (1.5e-17 and below). All of them stay within 2 ulp of libm.
@@ -118,6 +119,22 @@ pub trait Lanes: Copy {
     fn exp2m1_kernel(a: Self::V) -> Self::V {
         exp2m1_series::<Self>(a)
     }
+}
+
+/// Lane types with the bit operations of the table-driven kernels ([`ln_table`],
+/// [`exp2_table`], [`exp2_pair_table`], [`exp2m1_table`]), which are written once over them:
+/// AVX-512 and AVX2. `bits` is a double whose integer pattern holds k = round(16a) (the
+/// bits of 16a + MAGIC, [`reduce16`]).
+pub trait TableLanes: Lanes {
+    /// `tab[k mod 16]` per lane.
+    fn lookup16(tab: &[f64; 16], bits: Self::V) -> Self::V;
+    /// y·2^⌊k/16⌋ (y·2^−⌊k/16⌋ when `down`), by an integer add into y's exponent field.
+    fn scale_exponent<const DOWN: bool>(y: Self::V, bits: Self::V) -> Self::V;
+    /// 2^(⌊k/16⌋ + offset) as a double: (⌊k/16⌋ + 1023 + offset − MAGIC's own part) in the
+    /// exponent field (`bias` = 1023 + offset less MAGIC's contribution).
+    fn pow2_of_bits(bits: Self::V, bias: i64) -> Self::V;
+    /// (m, e) with x = m·2ᵉ, m ∈ [0.75, 1.5), for positive normal x.
+    fn mant_exp(x: Self::V) -> (Self::V, Self::V);
 }
 
 /// 1.5·2⁵²: adding and subtracting it rounds |x| < 2⁵¹ to the nearest integer, and the low
@@ -262,9 +279,7 @@ mod x86 {
     //! The intrinsics are `unsafe` because they need the CPU feature; the types are only
     //! used inside the `#[target_feature]` entry points of `traction_simd`, which are only
     //! called after `is_x86_feature_detected!` said yes.
-    use super::{
-        Lanes, EXP2M1_K, EXP2_K, EXP2_T, EXP2_T_LO, EXP2_T_NEG, EXP_BITS, LN_C, LN_G, LN_INV_C, MAGIC, TWO52,
-    };
+    use super::{Lanes, TableLanes, EXP_BITS, MAGIC, TWO52};
     use std::arch::x86_64::*;
     use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -423,96 +438,21 @@ mod x86 {
                 V8(y)
             }
         }
-        /// Table-driven ln: x = m·2ᵉ with m ∈ [0.75, 1.5) (`getmant`/`getexp`), c = j/16
-        /// nearest m (13 entries, one `permutex2var` each for 1/c and ln c), r = m/c − 1
-        /// (|r| ≤ 1/24, one fma), ln(1 + r) = r + r² g(r) with g of degree 8 (Chebyshev
-        /// fit, 6e-18 relative). m near 1 takes c = 1 exactly, so ln keeps its relative
-        /// accuracy at x → 1. About 20 operations against fdlibm's 35.
         #[inline(always)]
         fn ln_kernel(x: V8) -> V8 {
-            unsafe {
-                let one = _mm512_set1_pd(1.0);
-                let m = _mm512_getmant_pd::<_MM_MANT_NORM_P75_1P5, _MM_MANT_SIGN_ZERO>(x.0);
-                let e = _mm512_getexp_pd(x.0);
-                let e = _mm512_mask_add_pd(e, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(m, one), e, one);
-                let j = _mm512_castpd_si512(_mm512_fmadd_pd(
-                    m,
-                    _mm512_set1_pd(16.0),
-                    _mm512_set1_pd(MAGIC - 12.0),
-                ));
-                let r = _mm512_fmsub_pd(m, lookup16(&LN_INV_C, j), one);
-                let mut g = _mm512_set1_pd(LN_G[8]);
-                for k in (0..8).rev() {
-                    g = _mm512_fmadd_pd(g, r, _mm512_set1_pd(LN_G[k]));
-                }
-                let p = _mm512_fmadd_pd(_mm512_mul_pd(r, r), g, r);
-                let hi = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_HI), lookup16(&LN_C, j));
-                let lo = _mm512_fmadd_pd(e, _mm512_set1_pd(super::LN2_LO), p);
-                V8(_mm512_add_pd(hi, lo))
-            }
+            super::ln_table::<Self>(x)
         }
-        /// Table-driven 2ᵃ: n = round(16a), r = a − n/16 (exact, |r| ≤ 1/32), 2^(n mod 16 / 16)
-        /// from a 16-entry table (`permutex2var`), 2ʳ − 1 = r k(r) with k of degree 5
-        /// (Chebyshev fit, 1.5e-17), 2^⌊n/16⌋ added into the exponent field. About 14
-        /// operations against the series' 22.
         #[inline(always)]
         fn exp2_kernel(a: V8) -> V8 {
-            unsafe {
-                let (bits, tab, q) = exp2_reduce(a.0, &EXP2_T, &EXP2_K);
-                let y = _mm512_fmadd_pd(tab, q, tab);
-                let scale = _mm512_slli_epi64::<52>(_mm512_srai_epi64::<4>(bits));
-                V8(_mm512_castsi512_pd(_mm512_add_epi64(
-                    _mm512_castpd_si512(y),
-                    scale,
-                )))
-            }
+            super::exp2_table::<Self>(a)
         }
-        /// (2ᵃ, 2⁻ᵃ) from one reduction: 2^(∓j/16) from two tables, 2^(±r) − 1 from the odd
-        /// and even parts of [`EXP2_K`]'s polynomial, ±⌊n/16⌋ added into the exponents.
         #[inline(always)]
         fn exp2_pair_kernel(a: V8) -> (V8, V8) {
-            unsafe {
-                let (bits, r) = reduce16(a.0);
-                let (up, down) = (lookup16(&EXP2_T, bits), lookup16(&EXP2_T_NEG, bits));
-                let z = _mm512_mul_pd(r, r);
-                let k = |i: usize| _mm512_set1_pd(EXP2_K[i]);
-                // q(r) = r (k0 + k2 z + k4 z²) + z (k1 + k3 z + k5 z²).
-                let odd = _mm512_mul_pd(r, _mm512_fmadd_pd(_mm512_fmadd_pd(k(4), z, k(2)), z, k(0)));
-                let even = _mm512_mul_pd(z, _mm512_fmadd_pd(_mm512_fmadd_pd(k(5), z, k(3)), z, k(1)));
-                let y_up = _mm512_fmadd_pd(up, _mm512_add_pd(even, odd), up);
-                let y_down = _mm512_fmadd_pd(down, _mm512_sub_pd(even, odd), down);
-                let scale = _mm512_slli_epi64::<52>(_mm512_srai_epi64::<4>(bits));
-                (
-                    V8(_mm512_castsi512_pd(_mm512_add_epi64(
-                        _mm512_castpd_si512(y_up),
-                        scale,
-                    ))),
-                    V8(_mm512_castsi512_pd(_mm512_sub_epi64(
-                        _mm512_castpd_si512(y_down),
-                        scale,
-                    ))),
-                )
-            }
+            super::exp2_pair_table::<Self>(a)
         }
-        /// 2ᵃ − 1 on [`Self::exp2_kernel`]'s reduction: t = 2^(n/16) (table hi + lo),
-        /// (t − 1) + (t·q + t_lo); near 0 (n = 0) it is q itself, so its fit is one degree
-        /// higher and keeps k(0) = ln2 (relative error 3.5e-17 for all |r| ≤ 1/32).
         #[inline(always)]
         fn exp2m1_kernel(a: V8) -> V8 {
-            unsafe {
-                let (bits, tab, q) = exp2_reduce(a.0, &EXP2_T, &EXP2M1_K);
-                let lo = lookup16(&EXP2_T_LO, bits);
-                // 2^⌊n/16⌋ as a double (⌊n/16⌋ + 1023 in the exponent field).
-                let k = _mm512_srai_epi64::<4>(bits);
-                let s = _mm512_castsi512_pd(_mm512_slli_epi64::<52>(_mm512_add_epi64(
-                    k,
-                    _mm512_set1_epi64(1023 - (((MAGIC.to_bits() as i64) >> 4) & 0xFFF)),
-                )));
-                let t = _mm512_mul_pd(tab, s);
-                let one = _mm512_set1_pd(1.0);
-                let tail = _mm512_fmadd_pd(t, q, _mm512_mul_pd(lo, s));
-                V8(_mm512_add_pd(_mm512_sub_pd(t, one), tail))
-            }
+            super::exp2m1_table::<Self>(a)
         }
         /// rsqrt14, two Newton steps on 1/√x, one on √x; exact 0 at 0.
         #[inline(always)]
@@ -536,42 +476,51 @@ mod x86 {
         }
     }
 
-    /// a = n/16 + r with n = round(16a) and r exact (|r| ≤ 1/32): (the bits of 16a + MAGIC,
-    /// whose low four are n mod 16 and whose rest shifted down by four is ⌊n/16⌋, r).
-    #[inline(always)]
-    unsafe fn reduce16(a: __m512d) -> (__m512i, __m512d) {
-        let t = _mm512_fmadd_pd(a, _mm512_set1_pd(16.0), _mm512_set1_pd(MAGIC));
-        let n = _mm512_sub_pd(t, _mm512_set1_pd(MAGIC));
-        (
-            _mm512_castpd_si512(t),
-            _mm512_fnmadd_pd(n, _mm512_set1_pd(1.0 / 16.0), a),
-        )
-    }
-
-    /// `tab[idx mod 16]` per lane: the table held in two registers, one `vpermt2pd`.
-    #[inline(always)]
-    unsafe fn lookup16(tab: &[f64; 16], idx: __m512i) -> __m512d {
-        _mm512_permutex2var_pd(
-            _mm512_loadu_pd(tab.as_ptr()),
-            idx,
-            _mm512_loadu_pd(tab.as_ptr().add(8)),
-        )
-    }
-
-    /// 2ᵃ's reduction: (the bits of 16a + MAGIC, 2^(n mod 16 / 16) from `tab`, 2ʳ − 1).
-    #[inline(always)]
-    unsafe fn exp2_reduce<const K: usize>(
-        a: __m512d,
-        tab: &[f64; 16],
-        poly: &[f64; K],
-    ) -> (__m512i, __m512d, __m512d) {
-        let (bits, r) = reduce16(a);
-        let tab = lookup16(tab, bits);
-        let mut k = _mm512_set1_pd(poly[K - 1]);
-        for c in (0..K - 1).rev() {
-            k = _mm512_fmadd_pd(k, r, _mm512_set1_pd(poly[c]));
+    impl TableLanes for Avx512 {
+        /// The table held in two registers, one `vpermt2pd`.
+        #[inline(always)]
+        fn lookup16(tab: &[f64; 16], bits: V8) -> V8 {
+            unsafe {
+                V8(_mm512_permutex2var_pd(
+                    _mm512_loadu_pd(tab.as_ptr()),
+                    _mm512_castpd_si512(bits.0),
+                    _mm512_loadu_pd(tab.as_ptr().add(8)),
+                ))
+            }
         }
-        (bits, tab, _mm512_mul_pd(r, k))
+        #[inline(always)]
+        fn scale_exponent<const DOWN: bool>(y: V8, bits: V8) -> V8 {
+            unsafe {
+                let scale = _mm512_slli_epi64::<52>(_mm512_srli_epi64::<4>(_mm512_castpd_si512(bits.0)));
+                let y = _mm512_castpd_si512(y.0);
+                V8(_mm512_castsi512_pd(if DOWN {
+                    _mm512_sub_epi64(y, scale)
+                } else {
+                    _mm512_add_epi64(y, scale)
+                }))
+            }
+        }
+        #[inline(always)]
+        fn pow2_of_bits(bits: V8, bias: i64) -> V8 {
+            unsafe {
+                let k = _mm512_srli_epi64::<4>(_mm512_castpd_si512(bits.0));
+                V8(_mm512_castsi512_pd(_mm512_slli_epi64::<52>(_mm512_add_epi64(
+                    k,
+                    _mm512_set1_epi64(bias),
+                ))))
+            }
+        }
+        /// `getmant` onto [0.75, 1.5) and `getexp`, one more where m < 1.
+        #[inline(always)]
+        fn mant_exp(x: V8) -> (V8, V8) {
+            unsafe {
+                let one = _mm512_set1_pd(1.0);
+                let m = _mm512_getmant_pd::<_MM_MANT_NORM_P75_1P5, _MM_MANT_SIGN_ZERO>(x.0);
+                let e = _mm512_getexp_pd(x.0);
+                let e = _mm512_mask_add_pd(e, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(m, one), e, one);
+                (V8(m), V8(e))
+            }
+        }
     }
 
     /// AVX2 + FMA: 4 lanes, all-ones-lane masks.
@@ -676,12 +625,72 @@ mod x86 {
             Self::store(v, &mut a);
             (a[0] + a[1]) + (a[2] + a[3])
         }
+        #[inline(always)]
+        fn ln_kernel(x: V4) -> V4 {
+            super::ln_table::<Self>(x)
+        }
+        #[inline(always)]
+        fn exp2_kernel(a: V4) -> V4 {
+            super::exp2_table::<Self>(a)
+        }
+        #[inline(always)]
+        fn exp2_pair_kernel(a: V4) -> (V4, V4) {
+            super::exp2_pair_table::<Self>(a)
+        }
+        #[inline(always)]
+        fn exp2m1_kernel(a: V4) -> V4 {
+            super::exp2m1_table::<Self>(a)
+        }
+    }
+
+    impl TableLanes for Avx2 {
+        /// One gather (AVX2 has no two-register permute of doubles).
+        #[inline(always)]
+        fn lookup16(tab: &[f64; 16], bits: V4) -> V4 {
+            unsafe {
+                let k = _mm256_and_si256(_mm256_castpd_si256(bits.0), _mm256_set1_epi64x(15));
+                V4(_mm256_i64gather_pd::<8>(tab.as_ptr(), k))
+            }
+        }
+        #[inline(always)]
+        fn scale_exponent<const DOWN: bool>(y: V4, bits: V4) -> V4 {
+            unsafe {
+                let scale = _mm256_slli_epi64::<52>(_mm256_srli_epi64::<4>(_mm256_castpd_si256(bits.0)));
+                let y = _mm256_castpd_si256(y.0);
+                V4(_mm256_castsi256_pd(if DOWN {
+                    _mm256_sub_epi64(y, scale)
+                } else {
+                    _mm256_add_epi64(y, scale)
+                }))
+            }
+        }
+        #[inline(always)]
+        fn pow2_of_bits(bits: V4, bias: i64) -> V4 {
+            unsafe {
+                let k = _mm256_srli_epi64::<4>(_mm256_castpd_si256(bits.0));
+                V4(_mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_add_epi64(
+                    k,
+                    _mm256_set1_epi64x(bias),
+                ))))
+            }
+        }
+        /// [`Lanes::frexp`]'s m ∈ [1, 2) halved from 1.5 on (no `getmant` in AVX2).
+        #[inline(always)]
+        fn mant_exp(x: V4) -> (V4, V4) {
+            let (e, m) = Self::frexp(x);
+            let big = Self::gt(m, Self::splat(1.5));
+            let big = Self::or(big, Self::eq(m, Self::splat(1.5)));
+            (
+                Self::select(big, m * Self::splat(0.5), m),
+                e - Self::splat(1023.0) + Self::select(big, Self::splat(1.0), Self::splat(0.0)),
+            )
+        }
     }
 }
 
 // ---- the functions, generic over lanes ----
 
-// The AVX-512 kernels' tables and fits (regenerated and checked by
+// The table kernels' tables and fits (regenerated and checked by
 // `benches/fit_simd_kernels.py`, with mpmath).
 /// 2^(j/16), j = 0..15, rounded.
 const EXP2_T: [f64; 16] = [
@@ -815,6 +824,91 @@ const LN_G: [f64; 9] = [
 const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
 const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
+
+/// a = k/16 + r with k = round(16a) and r exact (|r| ≤ 1/32): (16a + MAGIC, whose integer
+/// pattern's low four bits are k mod 16 and whose rest shifted down by four is ⌊k/16⌋, r).
+#[inline(always)]
+fn reduce16<S: Lanes>(a: S::V) -> (S::V, S::V) {
+    let t = S::fma(a, S::splat(16.0), S::splat(MAGIC));
+    let n = t - S::splat(MAGIC);
+    (t, S::fma(-n, S::splat(1.0 / 16.0), a))
+}
+
+/// 2ᵃ's reduction: (the bits of [`reduce16`], 2^(k mod 16 / 16) from `tab`, 2ʳ − 1 by `poly`).
+#[inline(always)]
+fn exp2_reduce<S: TableLanes, const K: usize>(
+    a: S::V,
+    tab: &[f64; 16],
+    poly: &[f64; K],
+) -> (S::V, S::V, S::V) {
+    let (bits, r) = reduce16::<S>(a);
+    let tab = S::lookup16(tab, bits);
+    let mut k = S::splat(poly[K - 1]);
+    for c in (0..K - 1).rev() {
+        k = S::fma(k, r, S::splat(poly[c]));
+    }
+    (bits, tab, r * k)
+}
+
+/// Table-driven ln: x = m·2ᵉ with m ∈ [0.75, 1.5) ([`TableLanes::mant_exp`]), c = j/16
+/// nearest m (13 entries, one lookup each for 1/c and ln c), r = m/c − 1 (|r| ≤ 1/24, one
+/// fma), ln(1 + r) = r + r² g(r) with g of degree 8 (Chebyshev fit, 6e-18 relative). m near
+/// 1 takes c = 1 exactly, so ln keeps its relative accuracy at x → 1. About 20 operations
+/// against fdlibm's 35, and no division.
+#[inline(always)]
+fn ln_table<S: TableLanes>(x: S::V) -> S::V {
+    let (m, e) = S::mant_exp(x);
+    let j = S::fma(m, S::splat(16.0), S::splat(MAGIC - 12.0));
+    let r = S::fma(m, S::lookup16(&LN_INV_C, j), S::splat(-1.0));
+    let mut g = S::splat(LN_G[8]);
+    for k in (0..8).rev() {
+        g = S::fma(g, r, S::splat(LN_G[k]));
+    }
+    let p = S::fma(r * r, g, r);
+    let hi = S::fma(e, S::splat(LN2_HI), S::lookup16(&LN_C, j));
+    let lo = S::fma(e, S::splat(LN2_LO), p);
+    hi + lo
+}
+
+/// Table-driven 2ᵃ: k = round(16a), r = a − k/16 (exact, |r| ≤ 1/32), 2^(k mod 16 / 16)
+/// from a 16-entry table, 2ʳ − 1 = r q(r) with q of degree 5 (Chebyshev fit, 1.5e-17),
+/// 2^⌊k/16⌋ added into the exponent field. About 14 operations against the series' 22.
+#[inline(always)]
+fn exp2_table<S: TableLanes>(a: S::V) -> S::V {
+    let (bits, tab, q) = exp2_reduce::<S, 6>(a, &EXP2_T, &EXP2_K);
+    S::scale_exponent::<false>(S::fma(tab, q, tab), bits)
+}
+
+/// (2ᵃ, 2⁻ᵃ) from one reduction: 2^(∓j/16) from two tables, 2^(±r) − 1 from the odd and
+/// even parts of [`EXP2_K`]'s polynomial, ±⌊k/16⌋ added into the exponents.
+#[inline(always)]
+fn exp2_pair_table<S: TableLanes>(a: S::V) -> (S::V, S::V) {
+    let (bits, r) = reduce16::<S>(a);
+    let (up, down) = (S::lookup16(&EXP2_T, bits), S::lookup16(&EXP2_T_NEG, bits));
+    let z = r * r;
+    let k = |i: usize| S::splat(EXP2_K[i]);
+    // q(r) = r (k0 + k2 z + k4 z²) + z (k1 + k3 z + k5 z²).
+    let odd = r * S::fma(S::fma(k(4), z, k(2)), z, k(0));
+    let even = z * S::fma(S::fma(k(5), z, k(3)), z, k(1));
+    (
+        S::scale_exponent::<false>(S::fma(up, even + odd, up), bits),
+        S::scale_exponent::<true>(S::fma(down, even - odd, down), bits),
+    )
+}
+
+/// 2ᵃ − 1 on [`exp2_table`]'s reduction: t = 2^(k/16) (table hi + lo), (t − 1) + (t·q + t_lo);
+/// near 0 (k = 0) it is q itself, so its fit is one degree higher and keeps q's k(0) = ln2
+/// (relative error 3.5e-17 for all |r| ≤ 1/32).
+#[inline(always)]
+fn exp2m1_table<S: TableLanes>(a: S::V) -> S::V {
+    let (bits, tab, q) = exp2_reduce::<S, 7>(a, &EXP2_T, &EXP2M1_K);
+    let lo = S::lookup16(&EXP2_T_LO, bits);
+    // 2^⌊k/16⌋ as a double (⌊k/16⌋ + 1023 in the exponent field).
+    let s = S::pow2_of_bits(bits, 1023 - (((MAGIC.to_bits() as i64) >> 4) & 0xFFF));
+    let t = tab * s;
+    let tail = S::fma(t, q, lo * s);
+    (t - S::splat(1.0)) + tail
+}
 
 /// x = n ln2 + r with |r| ≤ ln2/2 (+ rounding), for |x| ≤ 710: (n, expm1(r)).
 #[inline(always)]
