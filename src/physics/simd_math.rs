@@ -130,8 +130,9 @@ pub trait TableLanes: Lanes {
     fn lookup16(tab: &[f64; 16], bits: Self::V) -> Self::V;
     /// y·2^⌊k/16⌋ (y·2^−⌊k/16⌋ when `down`), by an integer add into y's exponent field.
     fn scale_exponent<const DOWN: bool>(y: Self::V, bits: Self::V) -> Self::V;
-    /// 2^(⌊k/16⌋ + offset) as a double: (⌊k/16⌋ + 1023 + offset − MAGIC's own part) in the
-    /// exponent field (`bias` = 1023 + offset less MAGIC's contribution).
+    /// 2^(e − 1023) with the exponent field e = ⌊pattern/16⌋ + `bias` (mod 2¹², the pattern
+    /// being `bits`' integer one, mantissa 0). With `bias` = 1023 less MAGIC's share of
+    /// ⌊pattern/16⌋ that is 2^⌊k/16⌋ (e within 1..2046 for |a| ≤ 1020).
     fn pow2_of_bits(bits: Self::V, bias: i64) -> Self::V;
     /// (m, e) with x = m·2ᵉ, m ∈ [0.75, 1.5), for positive normal x.
     fn mant_exp(x: Self::V) -> (Self::V, Self::V);
