@@ -210,9 +210,11 @@ pub struct Report {
     /// Mean traction-integral evaluations per solve over every point, as each backend counts
     /// them (`CavityResult::evaluations`).
     pub cpu_evaluations_per_solve: f64,
-    /// The CPU's evaluations per solve on the coarse rule (the Newton search's first phase).
+    /// Each backend's evaluations per solve on the coarse rule (the Newton search's first
+    /// phase; on the GPU its own pass).
     pub cpu_coarse_evaluations_per_solve: f64,
     pub gpu_evaluations_per_solve: f64,
+    pub gpu_coarse_evaluations_per_solve: f64,
     pub worst: Vec<Worst>,
     pub pass: bool,
     /// Why it failed, one line per reason.
@@ -596,6 +598,7 @@ pub fn compare(
         cpu_evaluations_per_solve: super::evaluations_per_solve(cpu),
         cpu_coarse_evaluations_per_solve: super::coarse_evaluations_per_solve(cpu),
         gpu_evaluations_per_solve: super::evaluations_per_solve(gpu),
+        gpu_coarse_evaluations_per_solve: super::coarse_evaluations_per_solve(gpu),
         worst,
         pass: failures.is_empty(),
         failures,
@@ -654,10 +657,11 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "traction evaluations per solve: cpu {:.2} (and {:.2} on the coarse rule), gpu {:.2}",
+            "traction evaluations per solve: cpu {:.2} (and {:.2} on the coarse rule), gpu {:.2} (and {:.2})",
             self.cpu_evaluations_per_solve,
             self.cpu_coarse_evaluations_per_solve,
-            self.gpu_evaluations_per_solve
+            self.gpu_evaluations_per_solve,
+            self.gpu_coarse_evaluations_per_solve
         );
         let _ = writeln!(
             s,

@@ -21,8 +21,8 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub json: bool,
     /// The balances' root search, on both backends: `newton` (`Search::Newton`, the
-    /// default, with the slip rate; the GPU's runs on the full rule throughout, without the
-    /// CPU's coarse first phase), `guided` (`Search::Guided`, derivative-free) or
+    /// default, with the slip rate and a coarse first phase; on the GPU that phase is a
+    /// batch pass of its own), `guided` (`Search::Guided`, derivative-free) or
     /// `bracketed` (`Search::Bracketed`, the search before issue 9).
     #[arg(long, default_value = "newton", value_parser = ["guided", "bracketed", "newton"])]
     pub search: String,

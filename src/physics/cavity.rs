@@ -304,7 +304,8 @@ pub enum Search {
     /// the same nodes (`traction::traction_rate`), safeguarded by a bracket, from a guess (the
     /// caller's, or the built-in ones for a cold solve); see [`root_newton`]. The CPU's
     /// default since issue 9's item 2; the GPU kernel's too since item 3
-    /// (`gpu::GpuSearch::Newton`, in f32 on the full rule: no coarse first phase).
+    /// (`gpu::GpuSearch::Newton`, in f32; its coarse first phase a batch pass of its own,
+    /// `batch::GpuSolver::solve`).
     #[default]
     Newton,
     /// From a guess (the caller's, or the built-in ones for a cold solve), Newton start,
