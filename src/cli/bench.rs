@@ -356,9 +356,7 @@ fn gpu_figures(designs: &[Design], cfg: &SolverConfig, st: &States) -> Result<Gp
         g.newton_solves = Some(figs[0].solves_per_s);
         g.guided_solves = Some(figs[1].solves_per_s);
         g.guided_evaluations_per_solve = Some(figs[1].evaluations_per_solve);
-    }
 
-    if let tcvt::batch::Backend::Gpu(gs) = solver.backend() {
         let (dev, q) = (&gs.ctx.device, &gs.ctx.queue);
         let rk = KernelPipeline::new(dev, Kernel::Roofline).context("roofline kernel")?;
         let n = 65536usize;
