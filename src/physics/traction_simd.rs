@@ -426,6 +426,7 @@ impl Consts {
     }
 
     fn of(l: &Lubricant, film: f64, p0: f64) -> Consts {
+        let big_l = (l.eta0 / l.eta_inf).ln();
         Consts {
             tau_l0: l.tau_l0,
             zeta: l.zeta,
@@ -434,12 +435,12 @@ impl Consts {
             z1: l.z1,
             inv_z1: 1.0 / l.z1,
             ln_eta_inf: l.eta_inf.ln(),
-            big_l: (l.eta0 / l.eta_inf).ln(),
+            big_l,
             film,
             p0,
             z1_log2e: l.z1 * LOG2_E,
             log2_eta_inf: l.eta_inf.log2(),
-            big_l_log2e: (l.eta0 / l.eta_inf).ln() * LOG2_E,
+            big_l_log2e: big_l * LOG2_E,
             inv_h_log2e: LOG2_E / film,
         }
     }
