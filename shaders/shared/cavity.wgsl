@@ -1,8 +1,9 @@
 // Steady state of one cavity in f32, mirror of physics::cavity::solve: s_in on the
 // input-disk torque balance, then s_out on the roller balance about its axis, each by the
-// safeguarded Newton search of a cold physics::cavity::root_newton on the slip-derivative of
+// safeguarded Newton search of physics::cavity::root_newton on the slip-derivative of
 // Eq. 17 (Params::search = SEARCH_NEWTON, forward flow; the step pipeline with WITH_RATE, on
-// the full rule throughout: no coarse first phase), by the guided search of a cold
+// one rule: the coarse first phase is a dispatch of its own whose slips a job carries in
+// JobGpu::guess_in/guess_out, batch::GpuSolver::solve), by the guided search of a cold
 // physics::cavity::root_from (SEARCH_GUIDED, forward flow) or by a bracket and
 // Anderson-Björck (SEARCH_BRACKETED, and reverse flow). Same statuses as physics::Status.
 
